@@ -1,0 +1,1 @@
+//! Axis-angle and rotation vectors: the Rodrigues matrix and its inverse.

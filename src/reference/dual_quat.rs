@@ -1,0 +1,1 @@
+//! Dual quaternions: rigid transforms for dual-quaternion skinning.

@@ -1,0 +1,1 @@
+//! Interpolation of rotations: lerp, nlerp, slerp and a C¹ quaternion spline.

@@ -1,0 +1,1 @@
+//! Checks on rotation matrices: orthogonality residual, determinant, orthonormalisation.

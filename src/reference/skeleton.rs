@@ -1,0 +1,1 @@
+//! Joint hierarchies: validated parent arrays, local to model, skinning palettes.

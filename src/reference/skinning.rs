@@ -1,0 +1,1 @@
+//! Skinning: linear blend and dual-quaternion skinning of points and normals.
