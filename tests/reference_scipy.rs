@@ -10,15 +10,20 @@
 mod common;
 
 use common::quat_distance;
+use core::f64::consts::{PI, TAU};
+use quatlanes::EulerOrder;
 use quatlanes::reference::{
-    Mat3, Quat, Vec3, mat3_to_rotvec, quat_to_rotvec, rotvec_to_mat3, rotvec_to_quat,
+    EulerAngles, Mat3, Quat, Vec3, euler_to_mat3, euler_to_quat, mat3_to_euler, mat3_to_rotvec,
+    quat_slerp, quat_to_euler, quat_to_rotvec, rotvec_to_mat3, rotvec_to_quat,
 };
 
+const EULER: &str = include_str!("data/scipy_euler.txt");
 const ROTVEC: &str = include_str!("data/scipy_rotvec.txt");
 const QUAT_ROTVEC: &str = include_str!("data/scipy_quat_rotvec.txt");
 const MATRIX: &str = include_str!("data/scipy_matrix.txt");
 const PRODUCT: &str = include_str!("data/scipy_product.txt");
 const APPLY: &str = include_str!("data/scipy_apply.txt");
+const SLERP: &str = include_str!("data/scipy_slerp.txt");
 
 /// One data line: its leading word fields, then its numbers.
 struct Record<'a> {
@@ -89,6 +94,170 @@ fn records(text: &str, words: usize, nums: usize, min_records: usize) -> Vec<Rec
 
 fn vec_diff(a: Vec3<f64>, b: Vec3<f64>) -> f64 {
     a.max_abs_diff(b)
+}
+
+/// Angle of the rotation taking `a` to `b`, blind to the signs: `2·atan2(|v|, |w|)` of `a⁻¹ b`.
+fn rotation_angle_between(a: Quat<f64>, b: Quat<f64>) -> f64 {
+    let d = a.conjugate() * b;
+    2.0 * d.vector().length().atan2(d.w.abs())
+}
+
+/// `x` reduced modulo 2π to `(−π, π]`.
+fn wrap(x: f64) -> f64 {
+    let r = x.rem_euclid(TAU);
+    if r > PI { r - TAU } else { r }
+}
+
+/// Largest difference of two angle triples, the first and third compared modulo 2π (scipy
+/// returns them in `[−π, π]`, the crate in `(−π, π]`).
+fn euler_diff(got: [f64; 3], want: [f64; 3]) -> f64 {
+    wrap(got[0] - want[0])
+        .abs()
+        .max((got[1] - want[1]).abs())
+        .max(wrap(got[2] - want[2]).abs())
+}
+
+// ---------------------------------------------------------------- Euler angles
+
+/// The Euler records with their convention parsed from scipy's spelling.
+fn euler_records() -> Vec<(EulerOrder, Record<'static>)> {
+    let recs: Vec<_> = records(EULER, 2, 19, 24 * 26)
+        .into_iter()
+        .map(|r| {
+            let order = EulerOrder::from_scipy(r.words[0])
+                .unwrap_or_else(|| panic!("line {}: bad convention {}", r.line, r.words[0]));
+            assert_eq!(order.scipy_name(), r.words[0]);
+            (order, r)
+        })
+        .collect();
+    // Every one of the 24 conventions, each with random, lock and near-lock records.
+    for order in EulerOrder::ALL {
+        for tag in ["rand", "lock", "near7", "near4"] {
+            assert!(
+                recs.iter().any(|(o, r)| *o == order && r.tag() == tag),
+                "{order}: no {tag} records"
+            );
+        }
+    }
+    recs
+}
+
+#[test]
+fn euler_to_mat3_matches_scipy_for_all_24_conventions() {
+    for (order, r) in euler_records() {
+        let angles = [r.nums[0], r.nums[1], r.nums[2]];
+        let got = euler_to_mat3(order, angles);
+        let d = got.max_abs_diff(&r.mat3(3));
+        assert!(
+            d <= 4e-15,
+            "line {} ({order}, {}): diff {d:e}",
+            r.line,
+            r.tag()
+        );
+    }
+}
+
+#[test]
+fn euler_to_quat_matches_scipy_for_all_24_conventions() {
+    for (order, r) in euler_records() {
+        let angles = [r.nums[0], r.nums[1], r.nums[2]];
+        let want = r.quat(12);
+        let got = euler_to_quat(order, angles);
+        // scipy composes the same elementary quaternions in the same order, so even the sign
+        // agrees (the crate documents the sign as the product's, with no hemisphere chosen).
+        let d = got.max_abs_diff(want);
+        assert!(
+            d <= 4e-15,
+            "line {} ({order}, {}): {got:?} vs {want:?}",
+            r.line,
+            r.tag()
+        );
+    }
+}
+
+/// Checks extracted angles against scipy's `as_euler` for one record.
+fn check_extraction(order: EulerOrder, r: &Record<'_>, got: EulerAngles<f64>, from: &str) {
+    let [a, b, c] = got.angles;
+    let want = [r.nums[16], r.nums[17], r.nums[18]];
+    let at = format!("line {} ({order}, {}, {from})", r.line, r.tag());
+    // The documented ranges.
+    assert!(
+        a > -PI && a <= PI && c > -PI && c <= PI,
+        "{at}: outer angles {a} {c}"
+    );
+    if order.is_proper() {
+        assert!((0.0..=PI).contains(&b), "{at}: middle angle {b}");
+    } else {
+        assert!(
+            (-PI / 2.0..=PI / 2.0).contains(&b),
+            "{at}: middle angle {b}"
+        );
+    }
+    // The rebuilt rotation is always accurate, at and near gimbal lock too.
+    let rebuilt = euler_to_mat3(order, got.angles).max_abs_diff(&r.mat3(3));
+    assert!(rebuilt <= 4e-15, "{at}: rebuilt diff {rebuilt:e}");
+    let d = euler_diff(got.angles, want);
+    match r.tag() {
+        "lock" => {
+            // Both set the third angle to 0 and put the whole rotation in the first.
+            assert!(got.gimbal_locked, "{at}: lock not flagged");
+            assert_eq!(c, 0.0, "{at}");
+            assert_eq!(want[2], 0.0, "{at}");
+            assert!(
+                d <= 1e-14,
+                "{at}: {:?} vs {want:?} (diff {d:e})",
+                got.angles
+            );
+        }
+        "near7" => {
+            // 1e-7 from lock is not lock for the crate (its tolerance is 16 ε on cos b), so
+            // the angles are the general ones, conditioned like 1/1e-7. scipy calls most of
+            // these records locked (its threshold is 1e-7 on the angle) and zeroes the third
+            // angle, so its angles rebuild the rotation only to ~1e-7: compare angles only
+            // where scipy did not flag lock; the rebuilt rotation was checked above.
+            assert!(!got.gimbal_locked, "{at}: flagged as locked");
+            if want[2] != 0.0 {
+                assert!(d <= 1e-8, "{at}: {:?} vs {want:?} (diff {d:e})", got.angles);
+            }
+        }
+        "near4" => {
+            assert!(!got.gimbal_locked, "{at}: flagged as locked");
+            assert!(
+                d <= 1e-11,
+                "{at}: {:?} vs {want:?} (diff {d:e})",
+                got.angles
+            );
+        }
+        _ => {
+            assert!(!got.gimbal_locked, "{at}: flagged as locked");
+            assert!(
+                d <= 1e-12,
+                "{at}: {:?} vs {want:?} (diff {d:e})",
+                got.angles
+            );
+        }
+    }
+}
+
+#[test]
+fn mat3_to_euler_matches_scipy_as_euler_for_all_24_conventions() {
+    for (order, r) in euler_records() {
+        let got = mat3_to_euler(order, &r.mat3(3));
+        check_extraction(order, &r, got, "matrix");
+    }
+}
+
+#[test]
+fn quat_to_euler_matches_scipy_as_euler_for_all_24_conventions() {
+    for (order, r) in euler_records() {
+        let q = r.quat(12);
+        check_extraction(order, &r, quat_to_euler(order, q), "quat");
+        // q and −q are the same rotation and give the same angles.
+        assert_eq!(
+            quat_to_euler(order, -q).angles,
+            quat_to_euler(order, q).angles
+        );
+    }
 }
 
 // ---------------------------------------------------------------- rotation vectors
@@ -265,5 +434,42 @@ fn rotating_vectors_matches_scipy_apply() {
             "line {}: matrix {got:?} vs {want:?}",
             r.line
         );
+    }
+}
+
+// ---------------------------------------------------------------- slerp
+
+#[test]
+fn slerp_matches_scipy() {
+    let recs = records(SLERP, 1, 13, 100);
+    for tag in ["pos", "neg", "close", "far", "half"] {
+        assert!(recs.iter().any(|r| r.tag() == tag), "no {tag} records");
+    }
+    for r in &recs {
+        let (a, b, t, want) = (r.quat(0), r.quat(4), r.nums[8], r.quat(9));
+        let got = quat_slerp(a, b, t);
+        let at = format!("line {} ({}, t = {t})", r.line, r.tag());
+        assert!(
+            (got.norm() - 1.0).abs() <= 1e-15,
+            "{at}: norm {}",
+            got.norm()
+        );
+        if r.tag() == "half" {
+            // a⁻¹b is a rotation by π: two shortest paths, scipy and the crate may take
+            // different ones. Both must move at constant speed along one of them.
+            let from_a = rotation_angle_between(a, got);
+            let to_b = rotation_angle_between(got, b);
+            assert!((from_a - t * PI).abs() <= 1e-12, "{at}: {from_a} from a");
+            assert!((to_b - (1.0 - t) * PI).abs() <= 1e-12, "{at}: {to_b} to b");
+            continue;
+        }
+        // scipy's Slerp is the shortest rotation, a·from_rotvec(t·rotvec(a⁻¹b)); so is ours,
+        // and with b flipped to a's hemisphere both give the same quaternion, sign included:
+        // for a·b < 0 both end at −b.
+        let d = got.max_abs_diff(want);
+        assert!(d <= 1e-15, "{at}: {got:?} vs {want:?} (diff {d:e})");
+        if t == 1.0 && r.tag() == "neg" {
+            assert!(got.max_abs_diff(-b) <= 1e-15, "{at}: should end at -b");
+        }
     }
 }
