@@ -304,7 +304,7 @@ fn quat_to_rotvec_matches_scipy() {
         let got = quat_to_rotvec(q);
         let d = vec_diff(got, want);
         assert!(d <= 4e-15, "line {line}: {got:?} vs {want:?} (diff {d:e})");
-        assert!(got.length() <= core::f64::consts::PI + 1e-15);
+        assert!(got.length() <= PI + 1e-15);
     }
 }
 
