@@ -5,7 +5,8 @@
 //! [`skin_lbs`], their dual quaternions from [`dual_quat_palette`] for [`skin_dqs`]) and four
 //! weights. Unused slots carry weight 0, but their joint index must still be a valid palette
 //! index (glTF stores `0` there). Weights are used exactly as given: they are **not**
-//! renormalised, so weights that do not sum to 1 scale the result, and NaN weights give NaN
+//! renormalised, so with [`skin_lbs`] weights that do not sum to 1 scale the result (with
+//! [`skin_dqs`] a common factor cancels in its normalisation step), and NaN weights give NaN
 //! outputs.
 //!
 //! All slices are AoS, one entry per vertex. Every structural check (lengths, joint indices)
