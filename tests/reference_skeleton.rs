@@ -335,7 +335,10 @@ fn local() -> impl Strategy<Value = Mat4<f64>> {
         .prop_map(|(t, q, (a, b, c))| trs_to_affine(t * 0.2, q, v3(a, b, c)))
 }
 
-fn case() -> impl Strategy<Value = (Vec<u16>, Vec<Mat4<f64>>, Vec<Mat4<f64>>, usize, usize)> {
+/// A hierarchy, two poses for it (`a` and `b`) and a joint range `from..to`.
+type Case = (Vec<u16>, Vec<Mat4<f64>>, Vec<Mat4<f64>>, usize, usize);
+
+fn case() -> impl Strategy<Value = Case> {
     parents().prop_flat_map(|p| {
         let n = p.len();
         (
