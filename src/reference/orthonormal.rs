@@ -27,7 +27,7 @@ pub fn is_rotation<F: Float>(r: &Mat3<F>, tol: F) -> bool {
     orthogonality_residual(r) <= tol && (r.determinant() - F::ONE).abs() <= tol
 }
 
-/// The nearest-looking rotation by Gram–Schmidt on the columns `c0, c1, c2` of `m`:
+/// A rotation near `m`, by Gram–Schmidt on the columns `c0, c1, c2` of `m`:
 ///
 /// ```text
 /// e0 = c0 / |c0|
