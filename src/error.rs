@@ -53,6 +53,11 @@ pub enum Error {
         /// The joint index found there.
         joint: usize,
     },
+    /// A backend was forced that this CPU or build cannot run.
+    BackendUnavailable {
+        /// The backend's name.
+        backend: &'static str,
+    },
     /// A parameter is outside its valid range.
     InvalidArgument {
         /// What is wrong.
@@ -82,6 +87,9 @@ impl fmt::Display for Error {
                 f,
                 "vertex {vertex}, influence {influence} refers to joint {joint}, which does not exist"
             ),
+            Error::BackendUnavailable { backend } => {
+                write!(f, "the {backend} backend is not available on this CPU or build")
+            }
             Error::InvalidArgument { what } => write!(f, "invalid argument: {what}"),
         }
     }

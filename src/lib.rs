@@ -24,9 +24,18 @@ extern crate alloc;
 #[cfg(feature = "std")]
 extern crate std;
 
+mod dispatch;
 mod error;
 mod euler_order;
+pub mod kernels;
+mod lanes;
 pub mod reference;
+pub mod soa;
 
+pub use dispatch::{Backend, Kernels, Mode};
 pub use error::Error;
 pub use euler_order::{Axis, EulerOrder, EulerSequence, Frame};
+pub use soa::{
+    Affines, AffinesMut, Mat3s, Mat3sMut, Mat4s, Mat4sMut, Quats, QuatsMut, Vec2s, Vec2sMut, Vec3s,
+    Vec3sMut,
+};

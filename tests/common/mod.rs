@@ -25,7 +25,9 @@ pub fn vec3() -> impl Strategy<Value = Vec3<f64>> {
 /// Unit quaternions, with both signs of `w`.
 pub fn unit_quat() -> impl Strategy<Value = Quat<f64>> {
     (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0)
-        .prop_filter("not too short", |(w, x, y, z)| w * w + x * x + y * y + z * z > 1e-4)
+        .prop_filter("not too short", |(w, x, y, z)| {
+            w * w + x * x + y * y + z * z > 1e-4
+        })
         .prop_map(|(w, x, y, z)| Quat::new(w, x, y, z).normalize())
 }
 

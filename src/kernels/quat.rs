@@ -1,0 +1,154 @@
+//! Batched quaternion algebra: product, conjugate, inverse, normalize, dot, length.
+//!
+//! Error bounds against the f64 reference on unit inputs (see the README's table):
+//! product ≤ 1e-6 absolute per component, normalize ≤ 1e-6 (deterministic and fast).
+
+use super::algebra;
+use crate::dispatch::Kernel;
+use crate::lanes::{self, Precision, Simd, Vector};
+use crate::soa::{Quats, QuatsMut, expect_len};
+use crate::{Error, Kernels};
+
+struct Mul<'a> {
+    a: Quats<'a>,
+    b: Quats<'a>,
+    out: QuatsMut<'a>,
+}
+
+impl Kernel for Mul<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        let [ax, ay, az, aw] = self.a.c;
+        let [bx, by, bz, bw] = self.b.c;
+        lanes::map(s, [ax, ay, az, aw, bx, by, bz, bw], self.out.c, #[inline(always)] |[ax, ay, az, aw, bx, by, bz, bw]| {
+            algebra::quat_mul([ax, ay, az, aw], [bx, by, bz, bw])
+        });
+    }
+}
+
+struct Conjugate<'a> {
+    q: Quats<'a>,
+    out: QuatsMut<'a>,
+}
+
+impl Kernel for Conjugate<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        lanes::map(s, self.q.c, self.out.c, |[x, y, z, w]| [-x, -y, -z, w]);
+    }
+}
+
+struct Inverse<'a> {
+    q: Quats<'a>,
+    out: QuatsMut<'a>,
+}
+
+impl Kernel for Inverse<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        lanes::map(s, self.q.c, self.out.c, |q| {
+            let r = P::recip(algebra::quat_dot(q, q));
+            let [x, y, z, w] = q;
+            [-x * r, -y * r, -z * r, w * r]
+        });
+    }
+}
+
+struct Normalize<'a> {
+    q: Quats<'a>,
+    out: QuatsMut<'a>,
+}
+
+impl Kernel for Normalize<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        lanes::map(s, self.q.c, self.out.c, algebra::quat_normalize::<S::V, P>);
+    }
+}
+
+struct Dot<'a> {
+    a: Quats<'a>,
+    b: Quats<'a>,
+    out: &'a mut [f32],
+}
+
+impl Kernel for Dot<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        let [ax, ay, az, aw] = self.a.c;
+        let [bx, by, bz, bw] = self.b.c;
+        lanes::map(s, [ax, ay, az, aw, bx, by, bz, bw], [self.out], #[inline(always)] |[ax, ay, az, aw, bx, by, bz, bw]| {
+            [algebra::quat_dot([ax, ay, az, aw], [bx, by, bz, bw])]
+        });
+    }
+}
+
+struct Length<'a> {
+    q: Quats<'a>,
+    out: &'a mut [f32],
+}
+
+impl Kernel for Length<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        lanes::map(s, self.q.c, [self.out], |q| [algebra::quat_dot(q, q).sqrt()]);
+    }
+}
+
+impl Kernels {
+    /// `out[i] = a[i] * b[i]`, the Hamilton product: rotates by `b[i]` first, then `a[i]`.
+    ///
+    /// All three batches must have the same length ([`Error::LengthMismatch`] otherwise,
+    /// before anything is written). Non-unit inputs are multiplied as they are. `out` may
+    /// not alias the inputs (the borrow checker sees to that).
+    pub fn quat_mul(&self, a: Quats<'_>, b: Quats<'_>, out: QuatsMut<'_>) -> Result<(), Error> {
+        expect_len("b", a.len(), b.len())?;
+        expect_len("out", a.len(), out.len())?;
+        self.run(Mul { a, b, out });
+        Ok(())
+    }
+
+    /// `out[i] = q[i]*`, the conjugate `w − x i − y j − z k` (the inverse rotation of a unit
+    /// quaternion).
+    pub fn quat_conjugate(&self, q: Quats<'_>, out: QuatsMut<'_>) -> Result<(), Error> {
+        expect_len("out", q.len(), out.len())?;
+        self.run(Conjugate { q, out });
+        Ok(())
+    }
+
+    /// `out[i] = q[i]* / |q[i]|²`, the multiplicative inverse of any non-zero quaternion.
+    /// The zero quaternion gives non-finite components.
+    pub fn quat_inverse(&self, q: Quats<'_>, out: QuatsMut<'_>) -> Result<(), Error> {
+        expect_len("out", q.len(), out.len())?;
+        self.run(Inverse { q, out });
+        Ok(())
+    }
+
+    /// `out[i] = q[i] / |q[i]|`. The zero quaternion gives NaN; NaN in gives NaN out.
+    pub fn quat_normalize(&self, q: Quats<'_>, out: QuatsMut<'_>) -> Result<(), Error> {
+        expect_len("out", q.len(), out.len())?;
+        self.run(Normalize { q, out });
+        Ok(())
+    }
+
+    /// `out[i] = a[i] · b[i]`, the four-dimensional dot product.
+    pub fn quat_dot(&self, a: Quats<'_>, b: Quats<'_>, out: &mut [f32]) -> Result<(), Error> {
+        expect_len("b", a.len(), b.len())?;
+        expect_len("out", a.len(), out.len())?;
+        self.run(Dot { a, b, out });
+        Ok(())
+    }
+
+    /// `out[i] = |q[i]|`, the norm.
+    pub fn quat_length(&self, q: Quats<'_>, out: &mut [f32]) -> Result<(), Error> {
+        expect_len("out", q.len(), out.len())?;
+        self.run(Length { q, out });
+        Ok(())
+    }
+}

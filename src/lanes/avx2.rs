@@ -1,0 +1,194 @@
+//! The AVX2+FMA backend: eight `f32` lanes in `__m256`, detected at run time.
+
+use super::{Mask, Simd, Vector, WithSimd};
+use core::arch::x86_64::*;
+use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+/// The AVX2+FMA token: only made when the CPU (and OS) support AVX2 and FMA.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Avx2(());
+
+cpufeatures::new!(avx2_fma, "avx", "avx2", "fma");
+
+impl Avx2 {
+    /// The token, if this CPU runs AVX2 and FMA.
+    #[inline]
+    pub(crate) fn new() -> Option<Self> {
+        if avx2_fma::get() { Some(Avx2(())) } else { None }
+    }
+}
+
+/// Eight lanes.
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(crate) struct F32x8(__m256);
+
+/// An eight-lane mask: all ones or all zeros per lane.
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(crate) struct M32x8(__m256);
+
+// SAFETY (every block in this file): values of these types are only made through an `Avx2`
+// token, which exists only when AVX, AVX2 and FMA were detected; loads and stores go
+// through pointers checked as stated there.
+macro_rules! avx {
+    ($e:expr) => {
+        unsafe { $e }
+    };
+}
+
+impl Mask for M32x8 {
+    #[inline(always)]
+    fn any(self) -> bool {
+        avx!(_mm256_movemask_ps(self.0)) != 0
+    }
+}
+
+impl BitAnd for M32x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitand(self, o: Self) -> Self {
+        M32x8(avx!(_mm256_and_ps(self.0, o.0)))
+    }
+}
+impl BitOr for M32x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        M32x8(avx!(_mm256_or_ps(self.0, o.0)))
+    }
+}
+impl Not for M32x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        M32x8(avx!(_mm256_xor_ps(self.0, _mm256_castsi256_ps(_mm256_set1_epi32(-1)))))
+    }
+}
+
+macro_rules! binop {
+    ($Tr:ident, $f:ident, $intr:ident) => {
+        impl $Tr for F32x8 {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                F32x8(avx!($intr(self.0, o.0)))
+            }
+        }
+    };
+}
+binop!(Add, add, _mm256_add_ps);
+binop!(Sub, sub, _mm256_sub_ps);
+binop!(Mul, mul, _mm256_mul_ps);
+binop!(Div, div, _mm256_div_ps);
+
+impl Neg for F32x8 {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        F32x8(avx!(_mm256_xor_ps(self.0, _mm256_set1_ps(-0.0))))
+    }
+}
+
+impl Vector for F32x8 {
+    type Mask = M32x8;
+
+    #[inline(always)]
+    fn splat_like(self, x: f32) -> Self {
+        F32x8(avx!(_mm256_set1_ps(x)))
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        F32x8(avx!(_mm256_sqrt_ps(self.0)))
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        F32x8(avx!(_mm256_andnot_ps(_mm256_set1_ps(-0.0), self.0)))
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> M32x8 {
+        M32x8(avx!(_mm256_cmp_ps::<_CMP_LT_OQ>(self.0, o.0)))
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> M32x8 {
+        M32x8(avx!(_mm256_cmp_ps::<_CMP_LE_OQ>(self.0, o.0)))
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> M32x8 {
+        M32x8(avx!(_mm256_cmp_ps::<_CMP_EQ_OQ>(self.0, o.0)))
+    }
+    #[inline(always)]
+    fn select(m: M32x8, a: Self, b: Self) -> Self {
+        F32x8(avx!(_mm256_blendv_ps(b.0, a.0, m.0)))
+    }
+    #[inline(always)]
+    fn sign_mask(self) -> M32x8 {
+        M32x8(avx!(_mm256_castsi256_ps(_mm256_srai_epi32::<31>(_mm256_castps_si256(self.0)))))
+    }
+    #[inline(always)]
+    fn bits_set(self, bits: u32) -> M32x8 {
+        avx!({
+            let v = _mm256_castps_si256(self.0);
+            let masked = _mm256_and_si256(v, _mm256_set1_epi32(bits as i32));
+            let zero = _mm256_cmpeq_epi32(masked, _mm256_setzero_si256());
+            M32x8(_mm256_castsi256_ps(_mm256_xor_si256(zero, _mm256_set1_epi32(-1))))
+        })
+    }
+    #[inline(always)]
+    fn flip_sign(self, sign_of: Self) -> Self {
+        F32x8(avx!(_mm256_xor_ps(self.0, _mm256_and_ps(sign_of.0, _mm256_set1_ps(-0.0)))))
+    }
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        F32x8(avx!(_mm256_fmadd_ps(self.0, b.0, c.0)))
+    }
+    #[inline(always)]
+    fn rsqrt_fast(self) -> Self {
+        // 12-bit estimate, one Newton step: y·(1.5 − 0.5·x·y²).
+        let y = F32x8(avx!(_mm256_rsqrt_ps(self.0)));
+        let half_x = self * self.splat_like(0.5);
+        y * (self.splat_like(1.5) - half_x * y * y)
+    }
+    #[inline(always)]
+    fn recip_fast(self) -> Self {
+        let y = F32x8(avx!(_mm256_rcp_ps(self.0)));
+        y * (self.splat_like(2.0) - self * y)
+    }
+}
+
+impl Simd for Avx2 {
+    const LANES: usize = 8;
+    type V = F32x8;
+
+    #[inline(always)]
+    fn splat(self, x: f32) -> F32x8 {
+        F32x8(avx!(_mm256_set1_ps(x)))
+    }
+    #[inline(always)]
+    fn load(self, src: &[f32]) -> F32x8 {
+        if src.len() >= 8 {
+            // The slice holds at least eight floats; `loadu` has no alignment requirement.
+            F32x8(avx!(_mm256_loadu_ps(src.as_ptr())))
+        } else {
+            self.load_partial(src)
+        }
+    }
+    #[inline(always)]
+    fn store(self, v: F32x8, dst: &mut [f32]) {
+        if dst.len() >= 8 {
+            // The slice has room for eight floats; `storeu` has no alignment requirement.
+            avx!(_mm256_storeu_ps(dst.as_mut_ptr(), v.0))
+        } else {
+            self.store_partial(v, dst)
+        }
+    }
+    #[inline(always)]
+    fn vectorize<W: WithSimd>(self, w: W) -> W::Output {
+        #[target_feature(enable = "avx,avx2,fma")]
+        fn run<W: WithSimd>(s: Avx2, w: W) -> W::Output {
+            w.with_simd(s)
+        }
+        // SAFETY: the token exists only when AVX, AVX2 and FMA were detected.
+        unsafe { run(self, w) }
+    }
+}

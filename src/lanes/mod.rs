@@ -1,0 +1,224 @@
+//! Layer 1, the SIMD abstraction: a vector type per backend behind one small trait, and the
+//! chunk loop that runs a kernel over whole chunks and one partial chunk at the end.
+//!
+//! This module (and its children) hold every `unsafe` block and every `core::arch` use of
+//! the crate. Soundness rests on one rule: a backend's vector values can only be made through
+//! its token ([`Simd`]), and a token can only be made once its CPU features are known to be
+//! present ([`Sse2::new`] and friends return `None` otherwise). So any code holding a vector
+//! value may run that backend's instructions.
+//!
+//! Determinism: every operation here except [`Vector::mul_add`], [`Vector::rsqrt_fast`] and
+//! [`Vector::recip_fast`] is an IEEE-754 basic operation (correctly rounded), a comparison, a
+//! select or a bit operation, so the same generic kernel body gives the same bits on every
+//! backend. `min`/`max` are written as compare-and-select because x86 and ARM disagree on
+//! NaN operands.
+#![allow(unsafe_code)]
+
+pub(crate) mod math;
+mod precision;
+mod scalar;
+
+#[cfg(target_arch = "x86_64")]
+mod avx2;
+#[cfg(target_arch = "x86_64")]
+mod avx512;
+#[cfg(target_arch = "aarch64")]
+mod neon;
+#[cfg(target_arch = "x86_64")]
+mod sse2;
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+mod simd128;
+
+#[cfg(target_arch = "x86_64")]
+pub(crate) use avx2::Avx2;
+#[cfg(target_arch = "x86_64")]
+pub(crate) use avx512::Avx512;
+#[cfg(target_arch = "aarch64")]
+pub(crate) use neon::Neon;
+pub(crate) use precision::{Exact, Fast, Precision};
+pub(crate) use scalar::Scalar;
+#[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
+pub(crate) use simd128::Simd128;
+#[cfg(target_arch = "x86_64")]
+pub(crate) use sse2::Sse2;
+
+use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+/// The widest lane count of any backend; partial chunks are staged in buffers this long.
+pub(crate) const MAX_LANES: usize = 16;
+
+/// A lane mask: the result of a comparison, one boolean per lane.
+pub(crate) trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {
+    /// True if any lane is set.
+    fn any(self) -> bool;
+}
+
+/// A vector of `f32` lanes. Arithmetic is IEEE-754 per lane.
+pub(crate) trait Vector:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// The mask type comparisons give.
+    type Mask: Mask;
+
+    /// The same value in every lane (the token is implied by `self`).
+    fn splat_like(self, x: f32) -> Self;
+    /// Correctly rounded square root; NaN for negative lanes.
+    fn sqrt(self) -> Self;
+    /// Absolute value (clears the sign bit).
+    fn abs(self) -> Self;
+    /// `self < o`, false if either is NaN.
+    fn lt(self, o: Self) -> Self::Mask;
+    /// `self <= o`, false if either is NaN.
+    fn le(self, o: Self) -> Self::Mask;
+    /// `self == o`, false if either is NaN.
+    fn eq(self, o: Self) -> Self::Mask;
+    /// Lanes of `a` where `m` is set, of `b` elsewhere.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// Lanes whose sign bit is set (including −0.0 and negative NaNs).
+    fn sign_mask(self) -> Self::Mask;
+    /// Lanes where `self`'s bit pattern ANDed with `bits` is not zero.
+    fn bits_set(self, bits: u32) -> Self::Mask;
+    /// `self` with its sign bit flipped where `sign_of`'s sign bit is set.
+    fn flip_sign(self, sign_of: Self) -> Self;
+    /// `self * b + c`: fused where the backend has FMA (fast mode only; not deterministic).
+    fn mul_add(self, b: Self, c: Self) -> Self;
+    /// `1 / sqrt(self)` from the hardware estimate refined by Newton steps to about 1 ulp
+    /// (fast mode only; the estimate differs between ISAs).
+    fn rsqrt_fast(self) -> Self;
+    /// `1 / self` from the hardware estimate refined by Newton steps (fast mode only).
+    fn recip_fast(self) -> Self;
+
+    /// `self > o`.
+    #[inline(always)]
+    fn gt(self, o: Self) -> Self::Mask {
+        o.lt(self)
+    }
+    /// `self >= o`.
+    #[inline(always)]
+    fn ge(self, o: Self) -> Self::Mask {
+        o.le(self)
+    }
+    /// The smaller lane; `self` where either is NaN... written as compare-and-select so
+    /// that every backend agrees: `select(o < self, o, self)`.
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        Self::select(o.lt(self), o, self)
+    }
+    /// The larger lane: `select(self < o, o, self)`.
+    #[inline(always)]
+    fn max(self, o: Self) -> Self {
+        Self::select(self.lt(o), o, self)
+    }
+    /// `|self|` with the sign of `sign_of`.
+    #[inline(always)]
+    fn copysign(self, sign_of: Self) -> Self {
+        self.abs().flip_sign(sign_of)
+    }
+}
+
+/// A backend token: proof that its CPU features are present, and the maker of its vectors.
+pub(crate) trait Simd: Copy {
+    /// Lanes per vector.
+    const LANES: usize;
+    /// The vector type.
+    type V: Vector;
+
+    /// The same value in every lane.
+    fn splat(self, x: f32) -> Self::V;
+    /// The first `LANES` values of `src`; if `src` is shorter, its values then zeros.
+    fn load(self, src: &[f32]) -> Self::V;
+    /// Writes the lanes to the first `LANES` places of `dst`, or as many as it has.
+    fn store(self, v: Self::V, dst: &mut [f32]);
+    /// Runs `w` with this backend's target features enabled for everything inlined into it.
+    fn vectorize<W: WithSimd>(self, w: W) -> W::Output;
+
+    /// Loads up to `LANES` values, padding with zeros (the last, partial chunk).
+    #[inline(always)]
+    fn load_partial(self, src: &[f32]) -> Self::V {
+        let mut buf = [0.0f32; MAX_LANES];
+        for (b, s) in buf.iter_mut().zip(src).take(Self::LANES) {
+            *b = *s;
+        }
+        self.load(&buf)
+    }
+    /// Stores the first `dst.len()` lanes (at most `LANES`): the masked store of the last
+    /// chunk.
+    #[inline(always)]
+    fn store_partial(self, v: Self::V, dst: &mut [f32]) {
+        let mut buf = [0.0f32; MAX_LANES];
+        self.store(v, &mut buf);
+        for (d, b) in dst.iter_mut().zip(&buf).take(Self::LANES) {
+            *d = *b;
+        }
+    }
+}
+
+/// A computation generic over the backend, run by [`Simd::vectorize`].
+pub(crate) trait WithSimd {
+    /// What it returns.
+    type Output;
+    /// Runs on backend `s`. Implementations are `#[inline(always)]` so that the kernel body
+    /// is compiled inside the backend's `#[target_feature]` function.
+    fn with_simd<S: Simd>(self, s: S) -> Self::Output;
+}
+
+/// Runs `f` over `n` elements: the inputs are `I` component streams, the outputs `O`. Whole
+/// chunks of `LANES` go through full loads and stores; the last partial chunk through a
+/// zero-padded load and a store of just its lanes, so an element's result never depends on
+/// its position. `n` is the shortest of all the streams, so no access is out of bounds even
+/// if the caller passes uneven lengths (public entry points reject those first).
+#[inline(always)]
+pub(crate) fn map<S: Simd, const I: usize, const O: usize>(
+    s: S,
+    inputs: [&[f32]; I],
+    mut outputs: [&mut [f32]; O],
+    f: impl Fn([S::V; I]) -> [S::V; O],
+) {
+    let n = shortest(&inputs, &outputs);
+    let lanes = S::LANES;
+    let mut i = 0;
+    // Plain loops rather than closures: a closure body is compiled without the backend's
+    // target features, and its intrinsics would then not be inlined.
+    let mut v = [s.splat(0.0); I];
+    while i + lanes <= n {
+        for (v, x) in v.iter_mut().zip(inputs.iter()) {
+            // SAFETY: `i + lanes <= n` and every stream holds at least `n` values.
+            *v = s.load(unsafe { x.get_unchecked(i..i + lanes) });
+        }
+        let r = f(v);
+        for (o, r) in outputs.iter_mut().zip(r) {
+            // SAFETY: as above, for the output streams.
+            s.store(r, unsafe { o.get_unchecked_mut(i..i + lanes) });
+        }
+        i += lanes;
+    }
+    if i < n {
+        for (v, x) in v.iter_mut().zip(inputs.iter()) {
+            // SAFETY: `i < n`, and every stream holds at least `n` values.
+            *v = s.load_partial(unsafe { x.get_unchecked(i..n) });
+        }
+        let r = f(v);
+        for (o, r) in outputs.iter_mut().zip(r) {
+            // SAFETY: as above, for the output streams.
+            s.store_partial(r, unsafe { o.get_unchecked_mut(i..n) });
+        }
+    }
+}
+
+/// The length of the shortest stream (0 for no streams).
+#[inline(always)]
+fn shortest<const I: usize, const O: usize>(inputs: &[&[f32]; I], outputs: &[&mut [f32]; O]) -> usize {
+    let a = inputs.iter().map(|x| x.len()).min();
+    let b = outputs.iter().map(|x| x.len()).min();
+    match (a, b) {
+        (Some(a), Some(b)) => a.min(b),
+        (Some(a), None) => a,
+        (None, Some(b)) => b,
+        (None, None) => 0,
+    }
+}

@@ -1,0 +1,193 @@
+//! The SSE2 backend: four `f32` lanes in `__m128`. SSE2 is part of the x86-64 baseline, so
+//! this backend is always available there.
+
+use super::{Mask, Simd, Vector, WithSimd};
+use core::arch::x86_64::*;
+use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
+
+/// The SSE2 token. x86-64 guarantees SSE2, so it can always be made.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Sse2(());
+
+impl Sse2 {
+    /// The token; SSE2 is baseline on x86-64.
+    #[inline(always)]
+    pub(crate) fn new() -> Option<Self> {
+        Some(Sse2(()))
+    }
+}
+
+/// Four lanes.
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(crate) struct F32x4(__m128);
+
+/// A four-lane mask: all ones or all zeros per lane.
+#[derive(Clone, Copy, Debug)]
+#[repr(transparent)]
+pub(crate) struct M32x4(__m128);
+
+// SAFETY (every block in this file): SSE2 is enabled on every x86-64 target, so its
+// intrinsics may always run; loads and stores go through pointers checked as stated there.
+macro_rules! sse {
+    ($e:expr) => {
+        unsafe { $e }
+    };
+}
+
+impl Mask for M32x4 {
+    #[inline(always)]
+    fn any(self) -> bool {
+        sse!(_mm_movemask_ps(self.0)) != 0
+    }
+}
+
+impl BitAnd for M32x4 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitand(self, o: Self) -> Self {
+        M32x4(sse!(_mm_and_ps(self.0, o.0)))
+    }
+}
+impl BitOr for M32x4 {
+    type Output = Self;
+    #[inline(always)]
+    fn bitor(self, o: Self) -> Self {
+        M32x4(sse!(_mm_or_ps(self.0, o.0)))
+    }
+}
+impl Not for M32x4 {
+    type Output = Self;
+    #[inline(always)]
+    fn not(self) -> Self {
+        M32x4(sse!(_mm_xor_ps(self.0, _mm_castsi128_ps(_mm_set1_epi32(-1)))))
+    }
+}
+
+macro_rules! binop {
+    ($Tr:ident, $f:ident, $intr:ident) => {
+        impl $Tr for F32x4 {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                F32x4(sse!($intr(self.0, o.0)))
+            }
+        }
+    };
+}
+binop!(Add, add, _mm_add_ps);
+binop!(Sub, sub, _mm_sub_ps);
+binop!(Mul, mul, _mm_mul_ps);
+binop!(Div, div, _mm_div_ps);
+
+impl Neg for F32x4 {
+    type Output = Self;
+    #[inline(always)]
+    fn neg(self) -> Self {
+        F32x4(sse!(_mm_xor_ps(self.0, _mm_set1_ps(-0.0))))
+    }
+}
+
+impl Vector for F32x4 {
+    type Mask = M32x4;
+
+    #[inline(always)]
+    fn splat_like(self, x: f32) -> Self {
+        F32x4(sse!(_mm_set1_ps(x)))
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        F32x4(sse!(_mm_sqrt_ps(self.0)))
+    }
+    #[inline(always)]
+    fn abs(self) -> Self {
+        F32x4(sse!(_mm_andnot_ps(_mm_set1_ps(-0.0), self.0)))
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> M32x4 {
+        M32x4(sse!(_mm_cmplt_ps(self.0, o.0)))
+    }
+    #[inline(always)]
+    fn le(self, o: Self) -> M32x4 {
+        M32x4(sse!(_mm_cmple_ps(self.0, o.0)))
+    }
+    #[inline(always)]
+    fn eq(self, o: Self) -> M32x4 {
+        M32x4(sse!(_mm_cmpeq_ps(self.0, o.0)))
+    }
+    #[inline(always)]
+    fn select(m: M32x4, a: Self, b: Self) -> Self {
+        F32x4(sse!(_mm_or_ps(_mm_and_ps(m.0, a.0), _mm_andnot_ps(m.0, b.0))))
+    }
+    #[inline(always)]
+    fn sign_mask(self) -> M32x4 {
+        M32x4(sse!(_mm_castsi128_ps(_mm_srai_epi32::<31>(_mm_castps_si128(self.0)))))
+    }
+    #[inline(always)]
+    fn bits_set(self, bits: u32) -> M32x4 {
+        sse!({
+            let masked = _mm_and_si128(_mm_castps_si128(self.0), _mm_set1_epi32(bits as i32));
+            let zero = _mm_cmpeq_epi32(masked, _mm_setzero_si128());
+            M32x4(_mm_castsi128_ps(_mm_xor_si128(zero, _mm_set1_epi32(-1))))
+        })
+    }
+    #[inline(always)]
+    fn flip_sign(self, sign_of: Self) -> Self {
+        F32x4(sse!(_mm_xor_ps(self.0, _mm_and_ps(sign_of.0, _mm_set1_ps(-0.0)))))
+    }
+    #[inline(always)]
+    fn mul_add(self, b: Self, c: Self) -> Self {
+        // SSE2 has no FMA.
+        self * b + c
+    }
+    #[inline(always)]
+    fn rsqrt_fast(self) -> Self {
+        // 12-bit estimate, one Newton step: y·(1.5 − 0.5·x·y²).
+        let y = F32x4(sse!(_mm_rsqrt_ps(self.0)));
+        let half_x = self * self.splat_like(0.5);
+        y * (self.splat_like(1.5) - half_x * y * y)
+    }
+    #[inline(always)]
+    fn recip_fast(self) -> Self {
+        // 12-bit estimate, one Newton step: y·(2 − x·y).
+        let y = F32x4(sse!(_mm_rcp_ps(self.0)));
+        y * (self.splat_like(2.0) - self * y)
+    }
+}
+
+impl Simd for Sse2 {
+    const LANES: usize = 4;
+    type V = F32x4;
+
+    #[inline(always)]
+    fn splat(self, x: f32) -> F32x4 {
+        F32x4(sse!(_mm_set1_ps(x)))
+    }
+    #[inline(always)]
+    fn load(self, src: &[f32]) -> F32x4 {
+        if src.len() >= 4 {
+            // The slice holds at least four floats; `loadu` has no alignment requirement.
+            F32x4(sse!(_mm_loadu_ps(src.as_ptr())))
+        } else {
+            self.load_partial(src)
+        }
+    }
+    #[inline(always)]
+    fn store(self, v: F32x4, dst: &mut [f32]) {
+        if dst.len() >= 4 {
+            // The slice has room for four floats; `storeu` has no alignment requirement.
+            sse!(_mm_storeu_ps(dst.as_mut_ptr(), v.0))
+        } else {
+            self.store_partial(v, dst)
+        }
+    }
+    #[inline(always)]
+    fn vectorize<W: WithSimd>(self, w: W) -> W::Output {
+        #[target_feature(enable = "sse2")]
+        fn run<W: WithSimd>(s: Sse2, w: W) -> W::Output {
+            w.with_simd(s)
+        }
+        // SAFETY: the token exists, so SSE2 is available.
+        unsafe { run(self, w) }
+    }
+}

@@ -1,0 +1,121 @@
+//! Layer 2: structure-of-arrays batches as borrowed views over caller-owned component slices.
+//!
+//! A view holds one `&[f32]` (or `&mut [f32]`) per component. Constructors check that every
+//! component has the same length and return [`Error::LengthMismatch`] otherwise, so a view's
+//! length is always well defined; batched operations then check that their views agree, once
+//! per call, before any work.
+
+use crate::Error;
+
+macro_rules! soa_views {
+    (
+        $(#[$doc:meta])*
+        $Ref:ident, $Mut:ident, $what:literal, [$($c:ident),+ $(,)?]
+    ) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy, Debug)]
+        pub struct $Ref<'a> {
+            pub(crate) c: [&'a [f32]; soa_views!(@count $($c)+)],
+        }
+
+        $(#[$doc])*
+        ///
+        /// The mutable form, written by batched operations.
+        #[derive(Debug)]
+        pub struct $Mut<'a> {
+            pub(crate) c: [&'a mut [f32]; soa_views!(@count $($c)+)],
+        }
+
+        impl<'a> $Ref<'a> {
+            /// A view over these component slices, which must all have the same length.
+            #[allow(clippy::too_many_arguments)]
+            pub fn new($($c: &'a [f32]),+) -> Result<Self, Error> {
+                let c = [$($c),+];
+                check_lengths($what, c.iter().map(|s| s.len()))?;
+                Ok($Ref { c })
+            }
+            /// The number of elements.
+            pub fn len(&self) -> usize {
+                self.c[0].len()
+            }
+            /// True if there are no elements.
+            pub fn is_empty(&self) -> bool {
+                self.len() == 0
+            }
+            /// The component slices, in the order of [`Self::new`]'s arguments.
+            pub fn components(&self) -> &[&'a [f32]] {
+                &self.c
+            }
+        }
+
+        impl<'a> $Mut<'a> {
+            /// A view over these component slices, which must all have the same length.
+            #[allow(clippy::too_many_arguments)]
+            pub fn new($($c: &'a mut [f32]),+) -> Result<Self, Error> {
+                let c = [$($c),+];
+                check_lengths($what, c.iter().map(|s| s.len()))?;
+                Ok($Mut { c })
+            }
+            /// The number of elements.
+            pub fn len(&self) -> usize {
+                self.c[0].len()
+            }
+            /// True if there are no elements.
+            pub fn is_empty(&self) -> bool {
+                self.len() == 0
+            }
+            /// A read-only view of the same data.
+            pub fn as_ref(&self) -> $Ref<'_> {
+                $Ref { c: self.c.each_ref().map(|s| &**s) }
+            }
+        }
+    };
+    (@count $($c:ident)+) => { 0 $(+ soa_views!(@one $c))+ };
+    (@one $c:ident) => { 1 };
+}
+
+soa_views!(
+    /// A batch of quaternions `w + x i + y j + z k`, one slice per component.
+    Quats, QuatsMut, "quaternion components", [x, y, z, w]
+);
+soa_views!(
+    /// A batch of 3D vectors or points, one slice per component.
+    Vec3s, Vec3sMut, "vector components", [x, y, z]
+);
+soa_views!(
+    /// A batch of 2D vectors or points, one slice per component.
+    Vec2s, Vec2sMut, "vector components", [x, y]
+);
+soa_views!(
+    /// A batch of 3×3 matrices, one slice per entry, in column-major order (glam's):
+    /// `m00 m10 m20` is the first column, `m01 m11 m21` the second, `m02 m12 m22` the third.
+    Mat3s, Mat3sMut, "matrix entries",
+    [m00, m10, m20, m01, m11, m21, m02, m12, m22]
+);
+soa_views!(
+    /// A batch of 3×4 affine transforms `[A | t]` (a 4×4 with last row `0 0 0 1`), one slice
+    /// per entry, column-major like glam's `Affine3A`: the three columns of `A`, then `t`.
+    Affines, AffinesMut, "affine entries",
+    [m00, m10, m20, m01, m11, m21, m02, m12, m22, tx, ty, tz]
+);
+soa_views!(
+    /// A batch of 4×4 matrices, one slice per entry, column-major (glam's `Mat4`).
+    Mat4s, Mat4sMut, "matrix entries",
+    [m00, m10, m20, m30, m01, m11, m21, m31, m02, m12, m22, m32, m03, m13, m23, m33]
+);
+
+/// `Ok` if every length is the same.
+fn check_lengths(what: &'static str, mut lens: impl Iterator<Item = usize>) -> Result<(), Error> {
+    let Some(first) = lens.next() else { return Ok(()) };
+    for found in lens {
+        if found != first {
+            return Err(Error::LengthMismatch { what, expected: first, found });
+        }
+    }
+    Ok(())
+}
+
+/// `Ok` if a batch argument has the length the operation needs.
+pub(crate) fn expect_len(what: &'static str, expected: usize, found: usize) -> Result<(), Error> {
+    if expected == found { Ok(()) } else { Err(Error::LengthMismatch { what, expected, found }) }
+}
