@@ -8,8 +8,7 @@ use common::{quat_distance, unit_quat, unit_vec3, vec3};
 use core::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, PI};
 use proptest::prelude::*;
 use quatlanes::reference::{
-    Quat, Vec3, lerp, quat_lerp, quat_nlerp, quat_slerp, quat_squad, squad_control_point,
-    vec3_lerp,
+    Quat, Vec3, lerp, quat_lerp, quat_nlerp, quat_slerp, quat_squad, squad_control_point, vec3_lerp,
 };
 
 /// 4D angle between two unit quaternions, robust for tiny angles.
@@ -71,7 +70,11 @@ fn slerp_concrete() {
     // NaN t gives NaN, also for equal inputs
     assert!(quat_slerp(id, rz(1.0), f64::NAN).w.is_nan());
     assert!(quat_slerp(id, id, f64::NAN).w.is_nan());
-    assert!(quat_slerp(id, Quat::new(f64::NAN, 0.0, 0.0, 0.0), 0.5).w.is_nan());
+    assert!(
+        quat_slerp(id, Quat::new(f64::NAN, 0.0, 0.0, 0.0), 0.5)
+            .w
+            .is_nan()
+    );
 }
 
 #[test]
@@ -96,7 +99,10 @@ fn slerp_nearly_equal_and_opposite() {
         for &t in &[0.0, 0.1, 0.5, 0.9, 1.0] {
             let m = quat_slerp(q, b, t);
             let expect = q * Quat::from_axis_angle(Vec3::new(-0.2, 0.9, 0.1), t * eps);
-            assert!(m.max_abs_diff(expect) < 3e-16, "eps {eps} t {t}: {m:?} vs {expect:?}");
+            assert!(
+                m.max_abs_diff(expect) < 3e-16,
+                "eps {eps} t {t}: {m:?} vs {expect:?}"
+            );
             assert!((m.norm() - 1.0).abs() < 3e-16);
         }
     }
@@ -202,7 +208,7 @@ fn naive_slerp_chain_is_not_c1() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1000))]
+    #![proptest_config(ProptestConfig::with_cases(5000))]
 
     #[test]
     fn slerp_endpoints_exact(a in unit_quat(), b in unit_quat()) {

@@ -42,6 +42,10 @@ impl Mask for M32x8 {
     fn any(self) -> bool {
         avx!(_mm256_movemask_ps(self.0)) != 0
     }
+    #[inline(always)]
+    fn to_bits(self) -> u32 {
+        avx!(_mm256_movemask_ps(self.0)) as u32
+    }
 }
 
 impl BitAnd for M32x8 {

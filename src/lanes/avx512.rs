@@ -43,6 +43,10 @@ impl Mask for M16 {
     fn any(self) -> bool {
         self.0 != 0
     }
+    #[inline(always)]
+    fn to_bits(self) -> u32 {
+        u32::from(self.0)
+    }
 }
 impl BitAnd for M16 {
     type Output = Self;

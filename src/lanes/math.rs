@@ -65,8 +65,8 @@ pub(crate) fn atan2<V: Vector>(y: V, x: V) -> V {
     let big = c(0.414_213_57).lt(a);
     let a2 = V::select(big, (a - c(1.0)) / (a + c(1.0)), a);
     let z = a2 * a2;
-    let p = ((c(8.053_744_5e-2) * z - c(1.387_768_6e-1)) * z + c(1.997_771_1e-1)) * z
-        - c(3.333_294_9e-1);
+    let p = ((c(8.053_744_5e-2) * z - c(1.387_768_5e-1)) * z + c(1.997_771_1e-1)) * z
+        - c(3.333_295e-1);
     let r = a2 + a2 * z * p;
     let r = V::select(big, r + c(core::f32::consts::FRAC_PI_4), r);
     // Undo the swap, then the quadrant: x's sign bit (so that −0 counts as negative).

@@ -51,6 +51,8 @@ pub(crate) const MAX_LANES: usize = 16;
 pub(crate) trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {
     /// True if any lane is set.
     fn any(self) -> bool;
+    /// Lane `i`'s flag in bit `i`.
+    fn to_bits(self) -> u32;
 }
 
 /// A vector of `f32` lanes. Arithmetic is IEEE-754 per lane.
@@ -207,6 +209,42 @@ pub(crate) fn map<S: Simd, const I: usize, const O: usize>(
             // SAFETY: as above, for the output streams.
             s.store_partial(r, unsafe { o.get_unchecked_mut(i..n) });
         }
+    }
+}
+
+/// Like [`map`], with one more output per element: a flag from the kernel's mask (for
+/// example "at gimbal lock"), written to `flags`.
+#[inline(always)]
+pub(crate) fn map_flagged<S: Simd, const I: usize, const O: usize>(
+    s: S,
+    inputs: [&[f32]; I],
+    mut outputs: [&mut [f32]; O],
+    flags: &mut [bool],
+    f: impl Fn([S::V; I]) -> ([S::V; O], <S::V as Vector>::Mask),
+) {
+    let n = shortest(&inputs, &outputs).min(flags.len());
+    let lanes = S::LANES;
+    let mut i = 0;
+    let mut v = [s.splat(0.0); I];
+    while i < n {
+        let end = if i + lanes <= n { i + lanes } else { n };
+        for (v, x) in v.iter_mut().zip(inputs.iter()) {
+            // SAFETY: `i < end <= n`, and every stream holds at least `n` values.
+            let x = unsafe { x.get_unchecked(i..end) };
+            *v = if end - i == lanes { s.load(x) } else { s.load_partial(x) };
+        }
+        let (r, m) = f(v);
+        for (o, r) in outputs.iter_mut().zip(r) {
+            // SAFETY: as above, for the output streams.
+            let o = unsafe { o.get_unchecked_mut(i..end) };
+            if end - i == lanes { s.store(r, o) } else { s.store_partial(r, o) }
+        }
+        let bits = m.to_bits();
+        // SAFETY: `flags` holds at least `n` values.
+        for (k, f) in unsafe { flags.get_unchecked_mut(i..end) }.iter_mut().enumerate() {
+            *f = bits >> k & 1 != 0;
+        }
+        i = end;
     }
 }
 

@@ -40,6 +40,12 @@ impl Mask for M32x4 {
     fn any(self) -> bool {
         neon!(vmaxvq_u32(self.0)) != 0
     }
+    #[inline(always)]
+    fn to_bits(self) -> u32 {
+        const WEIGHTS: [u32; 4] = [1, 2, 4, 8];
+        // The weights array holds four u32s, as `vld1q_u32` reads.
+        neon!(vaddvq_u32(vandq_u32(self.0, vld1q_u32(WEIGHTS.as_ptr()))))
+    }
 }
 impl BitAnd for M32x4 {
     type Output = Self;

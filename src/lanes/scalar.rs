@@ -12,6 +12,10 @@ impl Mask for bool {
     fn any(self) -> bool {
         self
     }
+    #[inline(always)]
+    fn to_bits(self) -> u32 {
+        u32::from(self)
+    }
 }
 
 impl Vector for f32 {

@@ -32,6 +32,10 @@ impl Mask for M32x4 {
     fn any(self) -> bool {
         v128_any_true(self.0)
     }
+    #[inline(always)]
+    fn to_bits(self) -> u32 {
+        u32::from(i32x4_bitmask(self.0))
+    }
 }
 impl BitAnd for M32x4 {
     type Output = Self;

@@ -40,6 +40,10 @@ impl Mask for M32x4 {
     fn any(self) -> bool {
         sse!(_mm_movemask_ps(self.0)) != 0
     }
+    #[inline(always)]
+    fn to_bits(self) -> u32 {
+        sse!(_mm_movemask_ps(self.0)) as u32
+    }
 }
 
 impl BitAnd for M32x4 {

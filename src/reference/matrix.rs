@@ -79,9 +79,9 @@ impl<F: Float, const N: usize> Matrix<F, N> {
     /// Largest absolute entry-wise difference.
     pub fn max_abs_diff(&self, o: &Self) -> F {
         let mut d = F::ZERO;
-        for r in 0..N {
-            for c in 0..N {
-                d = d.max((self.m[r][c] - o.m[r][c]).abs());
+        for (a, b) in self.m.iter().zip(&o.m) {
+            for (x, y) in a.iter().zip(b) {
+                d = d.max((*x - *y).abs());
             }
         }
         d
@@ -100,13 +100,7 @@ impl<F: Float, const N: usize> Matrix<F, N> {
 
     /// The entries converted to another float type.
     pub fn cast<G: Float>(&self) -> Matrix<G, N> {
-        let mut m = [[G::ZERO; N]; N];
-        for r in 0..N {
-            for c in 0..N {
-                m[r][c] = G::from_f64(self.m[r][c].to_f64());
-            }
-        }
-        Matrix { m }
+        Matrix { m: self.m.map(|row| row.map(|v| G::from_f64(v.to_f64()))) }
     }
 }
 

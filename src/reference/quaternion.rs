@@ -24,11 +24,21 @@ impl<F: Float> Quat<F> {
     }
     /// The identity rotation `1`.
     pub const fn identity() -> Self {
-        Quat { w: F::ONE, x: F::ZERO, y: F::ZERO, z: F::ZERO }
+        Quat {
+            w: F::ONE,
+            x: F::ZERO,
+            y: F::ZERO,
+            z: F::ZERO,
+        }
     }
     /// From glam's component order `[x, y, z, w]`.
     pub const fn from_xyzw(a: [F; 4]) -> Self {
-        Quat { x: a[0], y: a[1], z: a[2], w: a[3] }
+        Quat {
+            x: a[0],
+            y: a[1],
+            z: a[2],
+            w: a[3],
+        }
     }
     /// In glam's component order `[x, y, z, w]`.
     pub const fn to_xyzw(self) -> [F; 4] {
@@ -36,15 +46,29 @@ impl<F: Float> Quat<F> {
     }
     /// The vector part `(x, y, z)`.
     pub const fn vector(self) -> Vec3<F> {
-        Vec3 { x: self.x, y: self.y, z: self.z }
+        Vec3 {
+            x: self.x,
+            y: self.y,
+            z: self.z,
+        }
     }
     /// The pure quaternion `0 + v`.
     pub const fn pure(v: Vec3<F>) -> Self {
-        Quat { w: F::ZERO, x: v.x, y: v.y, z: v.z }
+        Quat {
+            w: F::ZERO,
+            x: v.x,
+            y: v.y,
+            z: v.z,
+        }
     }
     /// Conjugate `w − x i − y j − z k`.
     pub fn conjugate(self) -> Self {
-        Quat { w: self.w, x: -self.x, y: -self.y, z: -self.z }
+        Quat {
+            w: self.w,
+            x: -self.x,
+            y: -self.y,
+            z: -self.z,
+        }
     }
     /// Four-dimensional dot product.
     pub fn dot(self, o: Self) -> F {
@@ -60,7 +84,12 @@ impl<F: Float> Quat<F> {
     }
     /// Every component times `s`.
     pub fn scale(self, s: F) -> Self {
-        Quat { w: self.w * s, x: self.x * s, y: self.y * s, z: self.z * s }
+        Quat {
+            w: self.w * s,
+            x: self.x * s,
+            y: self.y * s,
+            z: self.z * s,
+        }
     }
     /// `q / |q|`; the zero quaternion gives NaN components.
     pub fn normalize(self) -> Self {
@@ -70,7 +99,12 @@ impl<F: Float> Quat<F> {
     /// `cos(θ/2) + sin(θ/2)·axis`.
     pub fn from_unit_axis_angle(axis: Vec3<F>, angle: F) -> Self {
         let (s, c) = (angle * F::HALF).sin_cos();
-        Quat { w: c, x: axis.x * s, y: axis.y * s, z: axis.z * s }
+        Quat {
+            w: c,
+            x: axis.x * s,
+            y: axis.y * s,
+            z: axis.z * s,
+        }
     }
     /// The rotation matrix of a unit quaternion (the norm is not checked):
     ///
@@ -83,9 +117,21 @@ impl<F: Float> Quat<F> {
         let Quat { w, x, y, z } = self;
         let (one, two) = (F::ONE, F::TWO);
         Mat3::from_rows([
-            [one - two * (y * y + z * z), two * (x * y - w * z), two * (x * z + w * y)],
-            [two * (x * y + w * z), one - two * (x * x + z * z), two * (y * z - w * x)],
-            [two * (x * z - w * y), two * (y * z + w * x), one - two * (x * x + y * y)],
+            [
+                one - two * (y * y + z * z),
+                two * (x * y - w * z),
+                two * (x * z + w * y),
+            ],
+            [
+                two * (x * y + w * z),
+                one - two * (x * x + z * z),
+                two * (y * z - w * x),
+            ],
+            [
+                two * (x * z - w * y),
+                two * (y * z + w * x),
+                one - two * (x * x + y * y),
+            ],
         ])
     }
     /// The multiplicative inverse `q⁻¹ = q* / |q|²`, so that `q·q⁻¹ = q⁻¹·q = 1` for every
@@ -288,21 +334,36 @@ impl<F: Float> Mul for Quat<F> {
 impl<F: Float> Add for Quat<F> {
     type Output = Self;
     fn add(self, b: Self) -> Self {
-        Quat { w: self.w + b.w, x: self.x + b.x, y: self.y + b.y, z: self.z + b.z }
+        Quat {
+            w: self.w + b.w,
+            x: self.x + b.x,
+            y: self.y + b.y,
+            z: self.z + b.z,
+        }
     }
 }
 
 impl<F: Float> Sub for Quat<F> {
     type Output = Self;
     fn sub(self, b: Self) -> Self {
-        Quat { w: self.w - b.w, x: self.x - b.x, y: self.y - b.y, z: self.z - b.z }
+        Quat {
+            w: self.w - b.w,
+            x: self.x - b.x,
+            y: self.y - b.y,
+            z: self.z - b.z,
+        }
     }
 }
 
 impl<F: Float> Neg for Quat<F> {
     type Output = Self;
     fn neg(self) -> Self {
-        Quat { w: -self.w, x: -self.x, y: -self.y, z: -self.z }
+        Quat {
+            w: -self.w,
+            x: -self.x,
+            y: -self.y,
+            z: -self.z,
+        }
     }
 }
 

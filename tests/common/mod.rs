@@ -40,3 +40,5 @@ pub fn rotation() -> impl Strategy<Value = Mat3<f64>> {
 pub fn quat_distance(a: Quat<f64>, b: Quat<f64>) -> f64 {
     a.max_abs_diff(b).min(a.max_abs_diff(-b))
 }
+
+pub mod soa;

@@ -1,0 +1,1 @@
+//! Batched axis-angle and rotation-vector ↔ quaternion conversions.

@@ -1,0 +1,1 @@
+//! Batched construction of the elementary rotations Rx, Ry, Rz.

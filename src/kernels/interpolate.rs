@@ -1,0 +1,1 @@
+//! Batched interpolation of quaternions: lerp, nlerp, exact slerp and fast approximate slerp.

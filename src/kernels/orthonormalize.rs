@@ -1,0 +1,1 @@
+//! Batched orthonormalisation of nearly-rotation 3×3 matrices.

@@ -1,0 +1,1 @@
+//! Batched rotation of vectors by quaternions, and its inverse.

@@ -1,0 +1,1 @@
+//! Batched sine/cosine and arc tangent through the crate's own polynomials.
