@@ -1,0 +1,218 @@
+//! The batched quaternion algebra kernels against the f64 reference, on every backend.
+
+mod common;
+
+use common::soa::{LENGTHS, Rng, Soa, assert_bit_identical, every_backend, every_backend_and_mode};
+use proptest::prelude::*;
+use quatlanes::reference::Quat;
+use quatlanes::{Error, Kernels, Mode};
+
+fn quat64(r: [f32; 4]) -> Quat<f64> {
+    Quat::from_xyzw(r.map(f64::from))
+}
+
+fn random_quats(rng: &mut Rng, n: usize, unit: bool) -> Soa<4> {
+    let rows: Vec<[f32; 4]> = (0..n)
+        .map(|_| {
+            let q = rng.unit_quat();
+            let s = if unit { 1.0 } else { rng.uniform(0.1, 10.0) };
+            q.map(|c| (c * s) as f32)
+        })
+        .collect();
+    Soa::from_rows(&rows)
+}
+
+/// Runs every quaternion kernel with `k` and returns the outputs.
+fn run_all(k: Kernels, a: &Soa<4>, b: &Soa<4>) -> [Soa<4>; 4] {
+    let n = a.len();
+    let mut mul = Soa::nans(n);
+    let mut conj = Soa::nans(n);
+    let mut inv = Soa::nans(n);
+    let mut norm = Soa::nans(n);
+    k.quat_mul(a.quats(), b.quats(), mul.quats_mut()).unwrap();
+    k.quat_conjugate(a.quats(), conj.quats_mut()).unwrap();
+    k.quat_inverse(a.quats(), inv.quats_mut()).unwrap();
+    k.quat_normalize(a.quats(), norm.quats_mut()).unwrap();
+    [mul, conj, inv, norm]
+}
+
+fn run_scalars(k: Kernels, a: &Soa<4>, b: &Soa<4>) -> Soa<2> {
+    let mut out = Soa::<2>::nans(a.len());
+    let [dot, len] = &mut out.c;
+    k.quat_dot(a.quats(), b.quats(), dot).unwrap();
+    k.quat_length(a.quats(), len).unwrap();
+    out
+}
+
+/// Largest component error of each kernel over the batch, against the f64 reference.
+fn errors(k: Kernels, a: &Soa<4>, b: &Soa<4>) -> [f64; 6] {
+    let [mul, conj, inv, norm] = run_all(k, a, b);
+    let s = run_scalars(k, a, b);
+    let mut e = [0.0f64; 6];
+    for i in 0..a.len() {
+        let (qa, qb) = (quat64(a.row(i)), quat64(b.row(i)));
+        let d = |got: [f32; 4], want: Quat<f64>| quat64(got).max_abs_diff(want);
+        e[0] = e[0].max(d(mul.row(i), qa * qb));
+        e[1] = e[1].max(d(conj.row(i), qa.conjugate()));
+        // Inverse and normalize are judged relative to the size of the exact result.
+        let want = qa.inverse();
+        e[2] = e[2].max(d(inv.row(i), want) / want.norm());
+        e[3] = e[3].max(d(norm.row(i), qa.normalize()));
+        e[4] = e[4].max((f64::from(s.c[0][i]) - qa.dot(qb)).abs());
+        e[5] = e[5].max((f64::from(s.c[1][i]) - qa.norm()).abs() / qa.norm());
+    }
+    e
+}
+
+#[test]
+fn concrete_products() {
+    // i·j = k, j·i = −k, i² = −1 on every backend.
+    let i = [1.0, 0.0, 0.0, 0.0];
+    let j = [0.0, 1.0, 0.0, 0.0];
+    let a = Soa::from_rows(&[i, j, i]);
+    let b = Soa::from_rows(&[j, i, i]);
+    for k in every_backend_and_mode() {
+        let [mul, ..] = run_all(k, &a, &b);
+        assert_eq!(mul.row(0), [0.0, 0.0, 1.0, 0.0], "{k:?}");
+        assert_eq!(mul.row(1), [0.0, 0.0, -1.0, 0.0], "{k:?}");
+        assert_eq!(mul.row(2), [0.0, 0.0, 0.0, -1.0], "{k:?}");
+    }
+}
+
+#[test]
+fn accuracy_over_a_million_inputs() {
+    const BOUND_UNIT: f64 = 1e-6;
+    let mut rng = Rng(7);
+    let n = 1 << 20;
+    let a = random_quats(&mut rng, n, true);
+    let b = random_quats(&mut rng, n, true);
+    for k in every_backend_and_mode() {
+        let e = errors(k, &a, &b);
+        eprintln!(
+            "{:?} {:?}: mul {:.2e} conj {:.2e} inv {:.2e} normalize {:.2e} dot {:.2e} length {:.2e}",
+            k.backend(),
+            k.precision(),
+            e[0],
+            e[1],
+            e[2],
+            e[3],
+            e[4],
+            e[5]
+        );
+        assert!(e[0] <= BOUND_UNIT, "product {e:?}");
+        assert_eq!(e[1], 0.0, "conjugate is exact");
+        assert!(e[2] <= BOUND_UNIT, "inverse {e:?}");
+        assert!(e[3] <= BOUND_UNIT, "normalize {e:?}");
+        assert!(e[4] <= BOUND_UNIT, "dot {e:?}");
+        assert!(e[5] <= BOUND_UNIT, "length {e:?}");
+    }
+    // Non-unit inputs: normalize and inverse stay within the bound relative to the result.
+    let a = random_quats(&mut rng, n / 4, false);
+    let b = random_quats(&mut rng, n / 4, false);
+    for k in every_backend_and_mode() {
+        let e = errors(k, &a, &b);
+        assert!(e[2] <= BOUND_UNIT && e[3] <= BOUND_UNIT && e[5] <= BOUND_UNIT, "{k:?}: {e:?}");
+    }
+}
+
+#[test]
+fn backends_are_bit_identical_for_every_length() {
+    let mut rng = Rng(11);
+    let scalar = Kernels::with_backend(quatlanes::Backend::Scalar).unwrap();
+    for n in LENGTHS {
+        let a = random_quats(&mut rng, n, false);
+        let b = random_quats(&mut rng, n, false);
+        let want = run_all(scalar, &a, &b);
+        let want_s = run_scalars(scalar, &a, &b);
+        for k in every_backend() {
+            let got = run_all(k, &a, &b);
+            for (g, w) in got.iter().zip(&want) {
+                assert_bit_identical(g, w, &format!("{:?}, n = {n}", k.backend()));
+            }
+            assert_bit_identical(&run_scalars(k, &a, &b), &want_s, &format!("{k:?}, n = {n}"));
+        }
+    }
+}
+
+#[test]
+fn edge_cases_give_the_documented_results() {
+    let rows = [
+        [0.0, 0.0, 0.0, 0.0],
+        [f32::NAN, 0.0, 0.0, 1.0],
+        [f32::INFINITY, 0.0, 0.0, 1.0],
+        [1e-40, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, -1.0],
+        [-0.5, 0.5, -0.5, 0.5],
+    ];
+    let a = Soa::from_rows(&rows);
+    for k in every_backend_and_mode() {
+        let [mul, conj, inv, norm] = run_all(k, &a, &a);
+        // Zero quaternion: normalize is NaN, inverse non-finite.
+        assert!(norm.row(0).iter().all(|c| c.is_nan()), "{k:?}");
+        assert!(inv.row(0).iter().any(|c| !c.is_finite()), "{k:?}");
+        // NaN in, NaN out.
+        assert!(mul.row(1).iter().any(|c| c.is_nan()));
+        assert!(norm.row(1).iter().all(|c| c.is_nan()));
+        // Infinity: normalize gives NaN (∞/∞), never a panic.
+        assert!(norm.row(2).iter().any(|c| c.is_nan()));
+        // −1 is a unit quaternion: normalize keeps it, its conjugate is itself.
+        if k.precision() == Mode::Deterministic {
+            assert_eq!(norm.row(4), [0.0, 0.0, 0.0, -1.0]);
+        }
+        assert_eq!(conj.row(4), [-0.0, -0.0, -0.0, -1.0]);
+        // A unit quaternion's inverse is its conjugate.
+        let d = quat64(inv.row(5)).max_abs_diff(quat64(conj.row(5)));
+        assert!(d < 1e-7, "{k:?}: {d}");
+    }
+}
+
+#[test]
+fn mismatched_lengths_are_errors_and_write_nothing() {
+    let a = Soa::<4>::zeros(5);
+    let b = Soa::<4>::zeros(4);
+    for k in every_backend() {
+        let mut out = Soa::<4>::nans(5);
+        let err = k.quat_mul(a.quats(), b.quats(), out.quats_mut()).unwrap_err();
+        assert!(matches!(err, Error::LengthMismatch { what: "b", expected: 5, found: 4 }));
+        assert!(out.c.iter().flatten().all(|c| c.is_nan()), "nothing written");
+        let mut short = Soa::<4>::nans(3);
+        assert!(k.quat_normalize(a.quats(), short.quats_mut()).is_err());
+        assert!(short.c.iter().flatten().all(|c| c.is_nan()));
+        let mut dots = vec![f32::NAN; 2];
+        assert!(k.quat_dot(a.quats(), a.quats(), &mut dots).is_err());
+        assert!(k.quat_length(a.quats(), &mut dots).is_err());
+        assert!(dots.iter().all(|c| c.is_nan()));
+    }
+}
+
+#[test]
+fn views_reject_uneven_components() {
+    let (x, y, z, w) = (vec![0.0; 3], vec![0.0; 3], vec![0.0; 2], vec![0.0; 3]);
+    let err = quatlanes::Quats::new(&x, &y, &z, &w).unwrap_err();
+    assert!(matches!(err, Error::LengthMismatch { expected: 3, found: 2, .. }));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn every_backend_matches_the_reference(
+        rows in prop::collection::vec((common::unit_quat(), common::unit_quat(), 0.1f64..10.0), 0..40)
+    ) {
+        let a = Soa::from_rows(&rows.iter().map(|(q, _, s)| q.scale(*s).cast::<f32>().to_xyzw()).collect::<Vec<_>>());
+        let b = Soa::from_rows(&rows.iter().map(|(_, q, _)| q.cast::<f32>().to_xyzw()).collect::<Vec<_>>());
+        for k in every_backend_and_mode() {
+            let e = errors(k, &a, &b);
+            // Products of a scaled quaternion: the bound scales with the magnitude.
+            prop_assert!(e[0] <= 1e-5, "{:?} {:?}", k, e);
+            prop_assert!(e[2] <= 1e-6 && e[3] <= 1e-6 && e[5] <= 1e-6, "{:?} {:?}", k, e);
+        }
+    }
+}
+
+#[test]
+fn fast_mode_is_selected_at_the_call_site() {
+    let k = Kernels::new();
+    assert_eq!(k.precision(), Mode::Deterministic);
+    assert_eq!(k.mode(Mode::Fast).precision(), Mode::Fast);
+}
