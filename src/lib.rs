@@ -4,7 +4,7 @@
 //! axes, Euler angles in all 24 conventions, axis-angle, unit quaternions, rotation matrices,
 //! interpolation, dual quaternions, joint hierarchies and skinning.
 //!
-//! The crate is `no_std` and needs no allocator. Its [`reference`] module is the plain scalar
+//! The crate is `no_std` and needs no allocator. Its [`reference`](crate::reference) module is the plain scalar
 //! path: the textbook formulas written literally, generic over `f32` and `f64`, which checks
 //! every fast path.
 //!
@@ -39,3 +39,5 @@ pub use soa::{
     Affines, AffinesMut, Mat3s, Mat3sMut, Mat4s, Mat4sMut, Quats, QuatsMut, Vec2s, Vec2sMut, Vec3s,
     Vec3sMut,
 };
+#[cfg(feature = "alloc")]
+pub use soa::{AffineBuf, Mat3Buf, Mat4Buf, QuatBuf, Vec2Buf, Vec3Buf};

@@ -14,6 +14,8 @@
 //! NaN operands.
 #![allow(unsafe_code)]
 
+#[cfg(feature = "alloc")]
+pub(crate) mod aligned;
 pub(crate) mod math;
 mod precision;
 mod scalar;

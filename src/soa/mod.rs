@@ -7,6 +7,14 @@
 
 use crate::Error;
 
+#[cfg(feature = "glam")]
+mod glam_interop;
+#[cfg(feature = "alloc")]
+mod owned;
+
+#[cfg(feature = "alloc")]
+pub use owned::{AffineBuf, Mat3Buf, Mat4Buf, QuatBuf, Vec2Buf, Vec3Buf};
+
 macro_rules! soa_views {
     (
         $(#[$doc:meta])*
