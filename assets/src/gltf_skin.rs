@@ -1,0 +1,1 @@
+//! Skinned glTF 2.0 characters: loader.
