@@ -36,7 +36,7 @@ impl Kernel for Conjugate<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        lanes::map(s, self.q.c, self.out.c, |[x, y, z, w]| [-x, -y, -z, w]);
+        lanes::map(s, self.q.c, self.out.c, #[inline(always)] |[x, y, z, w]| [-x, -y, -z, w]);
     }
 }
 
@@ -49,7 +49,7 @@ impl Kernel for Inverse<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        lanes::map(s, self.q.c, self.out.c, |q| {
+        lanes::map(s, self.q.c, self.out.c, #[inline(always)] |q| {
             let r = P::recip(algebra::quat_dot(q, q));
             let [x, y, z, w] = q;
             [-x * r, -y * r, -z * r, w * r]
@@ -66,7 +66,7 @@ impl Kernel for Normalize<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        lanes::map(s, self.q.c, self.out.c, algebra::quat_normalize::<S::V, P>);
+        lanes::map(s, self.q.c, self.out.c, #[inline(always)] |q| algebra::quat_normalize::<_, P>(q));
     }
 }
 
@@ -97,7 +97,7 @@ impl Kernel for Length<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        lanes::map(s, self.q.c, [self.out], |q| [algebra::quat_dot(q, q).sqrt()]);
+        lanes::map(s, self.q.c, [self.out], #[inline(always)] |q| [algebra::quat_dot(q, q).sqrt()]);
     }
 }
 
