@@ -26,7 +26,7 @@ pub(crate) fn quat_dot<V: Vector>(a: [V; 4], b: [V; 4]) -> V {
 /// `q · s` for a scalar lane vector `s`.
 #[inline(always)]
 pub(crate) fn quat_scale<V: Vector>(q: [V; 4], s: V) -> [V; 4] {
-    q.map(|c| c * s)
+    [q[0] * s, q[1] * s, q[2] * s, q[3] * s]
 }
 
 /// `q / |q|`; the zero quaternion gives NaN.
@@ -47,7 +47,8 @@ pub(crate) fn cross<V: Vector>(a: [V; 3], b: [V; 3]) -> [V; 3] {
 pub(crate) fn rotate<V: Vector>(q: [V; 4], v: [V; 3]) -> [V; 3] {
     let u = [q[0], q[1], q[2]];
     let w = q[3];
-    let t = cross(u, v).map(|c| c + c);
+    let c = cross(u, v);
+    let t = [c[0] + c[0], c[1] + c[1], c[2] + c[2]];
     let ut = cross(u, t);
     [v[0] + w * t[0] + ut[0], v[1] + w * t[1] + ut[1], v[2] + w * t[2] + ut[2]]
 }
@@ -71,5 +72,50 @@ pub(crate) fn quat_to_mat3<V: Vector>(q: [V; 4]) -> [V; 9] {
         xz + wy,
         yz - wx,
         one - (xx + yy),
+    ]
+}
+
+/// `T·R·S` as a 3×4 affine, column-major entries then translation: the rotation's columns
+/// scaled by `s`, the translation copied.
+#[inline(always)]
+pub(crate) fn trs_to_affine<V: Vector>(t: [V; 3], r: [V; 4], s: [V; 3]) -> [V; 12] {
+    let [m00, m10, m20, m01, m11, m21, m02, m12, m22] = quat_to_mat3(r);
+    let [sx, sy, sz] = s;
+    [
+        m00 * sx,
+        m10 * sx,
+        m20 * sx,
+        m01 * sy,
+        m11 * sy,
+        m21 * sy,
+        m02 * sz,
+        m12 * sz,
+        m22 * sz,
+        t[0],
+        t[1],
+        t[2],
+    ]
+}
+
+/// The affine product `a b` (applies `b` first), both 3×4 column-major with translation
+/// last: `A_a A_b` and `A_a t_b + t_a`, each sum taken left to right. Written out without
+/// closures: a closure body would be compiled without the backend's target features.
+#[inline(always)]
+pub(crate) fn affine_mul<V: Vector, P: Precision>(a: [V; 12], b: [V; 12]) -> [V; 12] {
+    let [a00, a10, a20, a01, a11, a21, a02, a12, a22, atx, aty, atz] = a;
+    let [b00, b10, b20, b01, b11, b21, b02, b12, b22, btx, bty, btz] = b;
+    [
+        P::mul_add(a02, b20, P::mul_add(a01, b10, a00 * b00)),
+        P::mul_add(a12, b20, P::mul_add(a11, b10, a10 * b00)),
+        P::mul_add(a22, b20, P::mul_add(a21, b10, a20 * b00)),
+        P::mul_add(a02, b21, P::mul_add(a01, b11, a00 * b01)),
+        P::mul_add(a12, b21, P::mul_add(a11, b11, a10 * b01)),
+        P::mul_add(a22, b21, P::mul_add(a21, b11, a20 * b01)),
+        P::mul_add(a02, b22, P::mul_add(a01, b12, a00 * b02)),
+        P::mul_add(a12, b22, P::mul_add(a11, b12, a10 * b02)),
+        P::mul_add(a22, b22, P::mul_add(a21, b12, a20 * b02)),
+        P::mul_add(a02, btz, P::mul_add(a01, bty, a00 * btx)) + atx,
+        P::mul_add(a12, btz, P::mul_add(a11, bty, a10 * btx)) + aty,
+        P::mul_add(a22, btz, P::mul_add(a21, bty, a20 * btx)) + atz,
     ]
 }

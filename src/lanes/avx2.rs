@@ -187,6 +187,31 @@ impl Simd for Avx2 {
         }
     }
     #[inline(always)]
+    fn gather(self, base: &[f32], idx: &[u32]) -> F32x8 {
+        match base.len().checked_sub(1) {
+            Some(last) if idx.len() >= 8 && last <= i32::MAX as usize => avx!({
+                // `idx` holds at least eight u32s for the unaligned load; every index is
+                // clamped to `last`, so each gathered read lies inside `base`.
+                let i = _mm256_loadu_si256(idx.as_ptr().cast());
+                let i = _mm256_min_epu32(i, _mm256_set1_epi32(last as i32));
+                F32x8(_mm256_i32gather_ps::<4>(base.as_ptr(), i))
+            }),
+            _ => {
+                let mut buf = [0.0f32; 16];
+                if let Some(last) = base.len().checked_sub(1) {
+                    for (b, i) in buf.iter_mut().zip(idx).take(8) {
+                        *b = base.get((*i as usize).min(last)).copied().unwrap_or(0.0);
+                    }
+                    if idx.len() < 8 {
+                        let first = base.first().copied().unwrap_or(0.0);
+                        buf.iter_mut().take(8).skip(idx.len()).for_each(|b| *b = first);
+                    }
+                }
+                self.load(&buf)
+            }
+        }
+    }
+    #[inline(always)]
     fn vectorize<W: WithSimd>(self, w: W) -> W::Output {
         #[target_feature(enable = "avx,avx2,fma")]
         fn run<W: WithSimd>(s: Avx2, w: W) -> W::Output {

@@ -207,6 +207,24 @@ impl Simd for Avx512 {
         avx512!(_mm512_mask_storeu_ps(dst.as_mut_ptr(), mask, v.0))
     }
     #[inline(always)]
+    fn gather(self, base: &[f32], idx: &[u32]) -> F32x16 {
+        let Some(last) = base.len().checked_sub(1) else {
+            return self.splat(0.0);
+        };
+        if last > i32::MAX as usize {
+            return self.splat(0.0);
+        }
+        // Lanes without an index read index 0 (the masked load leaves them zero).
+        let mask = lane_mask(idx.len());
+        avx512!({
+            // The mask enables only lanes inside `idx`; every index is clamped to `last`, so
+            // each gathered read lies inside `base`.
+            let i = _mm512_maskz_loadu_epi32(mask, idx.as_ptr().cast());
+            let i = _mm512_min_epu32(i, _mm512_set1_epi32(last as i32));
+            F32x16(_mm512_i32gather_ps::<4>(i, base.as_ptr().cast()))
+        })
+    }
+    #[inline(always)]
     fn vectorize<W: WithSimd>(self, w: W) -> W::Output {
         #[target_feature(enable = "avx512f")]
         fn run<W: WithSimd>(s: Avx512, w: W) -> W::Output {

@@ -141,6 +141,22 @@ pub(crate) trait Simd: Copy {
     /// Runs `w` with this backend's target features enabled for everything inlined into it.
     fn vectorize<W: WithSimd>(self, w: W) -> W::Output;
 
+    /// `base[idx[k]]` in lane `k`, for the first `LANES` indices (lanes without an index read
+    /// `base[0]`). Indices past the end are clamped to the last element, so no read is ever
+    /// out of bounds; an empty `base` gives zeros. Callers validate indices beforehand.
+    #[inline(always)]
+    fn gather(self, base: &[f32], idx: &[u32]) -> Self::V {
+        let mut buf = [0.0f32; MAX_LANES];
+        if let Some(last) = base.len().checked_sub(1) {
+            let first = base.first().copied().unwrap_or(0.0);
+            for (k, b) in buf.iter_mut().enumerate().take(Self::LANES) {
+                let i = idx.get(k).map_or(0, |i| (*i as usize).min(last));
+                *b = base.get(i).copied().unwrap_or(first);
+            }
+        }
+        self.load(&buf)
+    }
+
     /// Loads up to `LANES` values, padding with zeros (the last, partial chunk).
     #[inline(always)]
     fn load_partial(self, src: &[f32]) -> Self::V {

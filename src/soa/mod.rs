@@ -13,7 +13,7 @@ mod glam_interop;
 mod owned;
 
 #[cfg(feature = "alloc")]
-pub use owned::{AffineBuf, Mat3Buf, Mat4Buf, QuatBuf, Vec2Buf, Vec3Buf};
+pub use owned::{AffineBuf, Mat3Buf, Mat4Buf, QuatBuf, TrsBuf, Vec2Buf, Vec3Buf};
 
 macro_rules! soa_views {
     (
@@ -111,6 +111,54 @@ soa_views!(
     Mat4s, Mat4sMut, "matrix entries",
     [m00, m10, m20, m30, m01, m11, m21, m31, m02, m12, m22, m32, m03, m13, m23, m33]
 );
+
+soa_views!(
+    /// A batch of translation–rotation–scale transforms (the local pose of a skeleton):
+    /// translation `tx ty tz`, rotation quaternion `rx ry rz rw` (`[x, y, z, w]`), scale
+    /// `sx sy sz`. The transform is `T·R·S`: scale, then rotate, then translate.
+    Trs, TrsMut, "transform components",
+    [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz]
+);
+
+impl<'a> Trs<'a> {
+    /// A pose from its three parts, which must have the same length.
+    pub fn from_parts(t: Vec3s<'a>, r: Quats<'a>, s: Vec3s<'a>) -> Result<Self, Error> {
+        expect_len("rotations", t.len(), r.len())?;
+        expect_len("scales", t.len(), s.len())?;
+        let ([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz]) = (t.c, r.c, s.c);
+        Ok(Trs { c: [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] })
+    }
+    /// The translations.
+    pub fn translation(&self) -> Vec3s<'a> {
+        let [tx, ty, tz, ..] = self.c;
+        Vec3s { c: [tx, ty, tz] }
+    }
+    /// The rotations.
+    pub fn rotation(&self) -> Quats<'a> {
+        let [_, _, _, rx, ry, rz, rw, ..] = self.c;
+        Quats { c: [rx, ry, rz, rw] }
+    }
+    /// The scales.
+    pub fn scale(&self) -> Vec3s<'a> {
+        let [.., sx, sy, sz] = self.c;
+        Vec3s { c: [sx, sy, sz] }
+    }
+}
+
+impl<'a> TrsMut<'a> {
+    /// A pose from its three parts, which must have the same length.
+    pub fn from_parts(t: Vec3sMut<'a>, r: QuatsMut<'a>, s: Vec3sMut<'a>) -> Result<Self, Error> {
+        expect_len("rotations", t.len(), r.len())?;
+        expect_len("scales", t.len(), s.len())?;
+        let ([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz]) = (t.c, r.c, s.c);
+        Ok(TrsMut { c: [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] })
+    }
+    /// The three parts, to write separately.
+    pub fn split(self) -> (Vec3sMut<'a>, QuatsMut<'a>, Vec3sMut<'a>) {
+        let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = self.c;
+        (Vec3sMut { c: [tx, ty, tz] }, QuatsMut { c: [rx, ry, rz, rw] }, Vec3sMut { c: [sx, sy, sz] })
+    }
+}
 
 /// `Ok` if every length is the same.
 fn check_lengths(what: &'static str, mut lens: impl Iterator<Item = usize>) -> Result<(), Error> {

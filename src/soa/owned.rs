@@ -6,7 +6,7 @@
 //! streams would otherwise alias in the L1 cache's 4 KiB disambiguation and stall.
 
 use super::{Affines, AffinesMut, Mat3s, Mat3sMut, Mat4s, Mat4sMut, Quats, QuatsMut};
-use super::{Vec2s, Vec2sMut, Vec3s, Vec3sMut};
+use super::{Trs, TrsMut, Vec2s, Vec2sMut, Vec3s, Vec3sMut};
 use crate::lanes::aligned::{Chunk, floats, floats_mut};
 use alloc::vec::Vec;
 
@@ -123,4 +123,8 @@ owned_batch!(
 owned_batch!(
     /// An owned batch of 4×4 matrices (column-major entries).
     Mat4Buf, 16, Mat4s, Mat4sMut
+);
+owned_batch!(
+    /// An owned batch of TRS transforms (translation, rotation `[x, y, z, w]`, scale).
+    TrsBuf, 10, Trs, TrsMut
 );

@@ -1,0 +1,12 @@
+//! Layer 6: skeleton-based animation jobs built on the batched kernels.
+//!
+//! Each job is a plain struct of input and output slices with `validate()`, which lists and
+//! checks every failure condition once, and `run()`, which validates and then does the work
+//! on the best backend (or `run_with` on a chosen [`Kernels`](crate::Kernels) handle). A job
+//! never panics and never reads or writes out of bounds; a failed validation writes nothing.
+
+mod hierarchy;
+mod local_to_model;
+
+pub use hierarchy::{MAX_JOINTS, NO_PARENT, Skeleton};
+pub use local_to_model::{CrowdLocalToModelJob, LocalToModelJob};
