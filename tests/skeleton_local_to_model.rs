@@ -22,6 +22,18 @@ fn level_ordered_parents(rng: &mut Rng, n: usize) -> Vec<u16> {
     parents
 }
 
+/// `chains` chains of equal length side by side, in level order: every level's parents are
+/// consecutive joints of the level above (the loaded rather than gathered path).
+fn parallel_chains(chains: usize, length: usize) -> Vec<u16> {
+    let mut parents = vec![NO_PARENT; chains];
+    for level in 1..length {
+        for c in 0..chains {
+            parents.push(((level - 1) * chains + c) as u16);
+        }
+    }
+    parents
+}
+
 /// Parents in an arbitrary parents-first order, with a few extra roots.
 fn random_parents(rng: &mut Rng, n: usize) -> Vec<u16> {
     (0..n)
@@ -94,12 +106,32 @@ fn matches_the_reference_on_every_backend() {
     for (n, level) in [(1, true), (7, true), (64, true), (300, true), (64, false), (257, false)] {
         let parents = if level { level_ordered_parents(&mut rng, n) } else { random_parents(&mut rng, n) };
         let sk = Skeleton::new(&parents).unwrap();
-        assert_eq!(sk.levels().is_some(), level || sk.levels().is_some());
+        assert!(!level || sk.levels().is_some());
         let pose = random_pose(&mut rng, n);
         let want = reference_models(&parents, &pose);
         for k in every_backend_and_mode() {
             let e = max_error(&run_single(k, &sk, &pose), &want);
             assert!(e < 2e-5, "{k:?} n={n} level={level}: {e:e}");
+        }
+    }
+}
+
+#[test]
+fn consecutive_parents_take_the_loaded_path_and_match() {
+    let mut rng = Rng(4);
+    for (chains, length) in [(16, 4), (20, 5), (3, 30), (33, 3)] {
+        let parents = parallel_chains(chains, length);
+        let sk = Skeleton::new(&parents).unwrap();
+        assert_eq!(sk.levels(), Some(length));
+        let pose = random_pose(&mut rng, parents.len());
+        let want = reference_models(&parents, &pose);
+        let scalar = run_single(Kernels::with_backend(quatlanes::Backend::Scalar).unwrap(), &sk, &pose);
+        for k in every_backend_and_mode() {
+            let got = run_single(k, &sk, &pose);
+            assert!(max_error(&got, &want) < 2e-5, "{k:?}");
+            if k.precision() == quatlanes::Mode::Deterministic {
+                assert_bit_identical(&got, &scalar, &format!("{k:?}"));
+            }
         }
     }
 }

@@ -87,19 +87,26 @@ impl Kernel for Single<'_> {
             // The run: consecutive joints whose parents are all before `j`, so already done.
             let limit = if to - j < lanes { to } else { j + lanes };
             let mut end = j;
+            // Whether the parents are consecutive joints (siblings' parents in level order
+            // usually are): then they are loaded, not gathered.
+            let first = parents.get(j).copied().unwrap_or(super::NO_PARENT);
+            let mut consecutive = first != super::NO_PARENT;
             while end < limit {
                 let p = parents.get(end).copied().unwrap_or(super::NO_PARENT);
                 let k = end - j;
                 if p == super::NO_PARENT {
                     (idx[k % MAX_LANES], root[k % MAX_LANES]) = (0, 1.0);
+                    consecutive = false;
                 } else if usize::from(p) < j {
                     (idx[k % MAX_LANES], root[k % MAX_LANES]) = (u32::from(p), 0.0);
+                    consecutive &= usize::from(p) == usize::from(first) + k;
                 } else {
                     break;
                 }
                 end += 1;
             }
-            run_chunk::<S, P>(s, &locals, &mut models, j, end, &idx, &root);
+            let contiguous_parents = consecutive.then_some(usize::from(first));
+            run_chunk::<S, P>(s, &locals, &mut models, j, end, &idx, &root, contiguous_parents);
             j = end;
         }
     }
@@ -108,6 +115,7 @@ impl Kernel for Single<'_> {
 /// Joints `j..end` (at most one vector's worth, parents all before `j`): local affine from
 /// TRS, times the gathered parent model, or the local itself for roots.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn run_chunk<S: Simd, P: Precision>(
     s: S,
     locals: &[&[f32]; 10],
@@ -116,6 +124,7 @@ fn run_chunk<S: Simd, P: Precision>(
     end: usize,
     idx: &[u32; MAX_LANES],
     root: &[f32; MAX_LANES],
+    contiguous_parents: Option<usize>,
 ) {
     let full = end - j == S::LANES;
     let mut trs = [s.splat(0.0); 10];
@@ -127,7 +136,14 @@ fn run_chunk<S: Simd, P: Precision>(
     let local = trs_to_affine([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz]);
     let mut parent = [s.splat(0.0); 12];
     for (v, m) in parent.iter_mut().zip(models.iter()) {
-        *v = s.gather(m, idx);
+        // Either way the same values arrive, so the results are the same bits.
+        *v = match contiguous_parents {
+            Some(p) => {
+                let m = m.get(p..p + (end - j)).unwrap_or_default();
+                if full { s.load(m) } else { s.load_partial(m) }
+            }
+            None => s.gather(m, idx),
+        };
     }
     let model = affine_mul::<S::V, P>(parent, local);
     let is_root = s.load(root).eq(s.splat(1.0));
