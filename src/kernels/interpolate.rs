@@ -1,1 +1,421 @@
 //! Batched interpolation of quaternions: lerp, nlerp, exact slerp and fast approximate slerp.
+//!
+//! Each operation has two entry points: one with a parameter `t[i]` per element and a
+//! `…_uniform` one with one `t` for the whole batch (the common case in animation, where
+//! every joint of a pose is sampled at the same time). The uniform form gives the same bits
+//! as the per-element form with every `t[i]` equal to it.
+//!
+//! Conventions (those of [`crate::reference::interpolate`]): `t = 0` gives `a`, `t = 1`
+//! gives `b` (or `−b`, see below), `t` is not clamped. `nlerp`, `slerp` and `slerp_fast`
+//! take the shortest path: `b` is replaced by `−b` when `a·b < 0` (strictly: `a·b = −0` is not
+//! flipped), so `q` and `−q` interpolate as the one rotation they are; `lerp` does not.
+//!
+//! Error bounds against the f64 reference on unit inputs, `t ∈ [0, 1]`, absolute per
+//! component (asserted by `tests/kernels_interpolate.rs` over 10⁶ inputs, both modes):
+//! lerp ≤ 2e-7 (the deterministic mode is bit-identical to the reference's f32 instance),
+//! nlerp ≤ 1e-6, slerp ≤ 2e-6, slerp_fast ≤ 5e-6.
+
+use crate::dispatch::Kernel;
+use crate::lanes::math::{atan2, sin_cos};
+use crate::lanes::{self, Precision, Simd, Vector};
+use crate::soa::{Quats, QuatsMut, expect_len};
+use crate::{Error, Kernels};
+
+/// One interpolation formula on lane vectors: `a`, `b` quaternions `[x, y, z, w]`, `t` the
+/// parameter.
+trait Interpolation: Copy {
+    fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4];
+}
+
+/// `a · b` in the same order as `algebra::quat_dot` (((x + y) + z) + w), fused in fast mode.
+#[inline(always)]
+fn dot<V: Vector, P: Precision>(a: [V; 4], b: [V; 4]) -> V {
+    P::mul_add(a[3], b[3], P::mul_add(a[2], b[2], P::mul_add(a[1], b[1], a[0] * b[0])))
+}
+
+/// `a·ca + b·cb`, component-wise.
+#[inline(always)]
+fn combine<V: Vector, P: Precision>(a: [V; 4], ca: V, b: [V; 4], cb: V) -> [V; 4] {
+    [
+        P::mul_add(a[0], ca, b[0] * cb),
+        P::mul_add(a[1], ca, b[1] * cb),
+        P::mul_add(a[2], ca, b[2] * cb),
+        P::mul_add(a[3], ca, b[3] * cb),
+    ]
+}
+
+/// `−0.0` in the lanes where `a·b < 0` and `+0.0` elsewhere: the sign to give `b`'s
+/// coefficient for the shortest path (`flip_sign` with it negates exactly those lanes).
+#[inline(always)]
+fn shortest_path_sign<V: Vector>(d: V) -> V {
+    let zero = d.splat_like(0.0);
+    V::select(d.lt(zero), d.splat_like(-0.0), zero)
+}
+
+#[derive(Clone, Copy)]
+struct Lerp;
+
+impl Interpolation for Lerp {
+    #[inline(always)]
+    fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
+        let s = t.splat_like(1.0) - t;
+        combine::<V, P>(a, s, b, t)
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Nlerp;
+
+impl Interpolation for Nlerp {
+    #[inline(always)]
+    fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
+        let flip = shortest_path_sign(dot::<V, P>(a, b));
+        let s = t.splat_like(1.0) - t;
+        // (−b)·t = b·(−t) exactly: flipping the coefficient is flipping b.
+        let q = combine::<V, P>(a, s, b, t.flip_sign(flip));
+        let r = P::rsqrt(dot::<V, P>(q, q));
+        [q[0] * r, q[1] * r, q[2] * r, q[3] * r]
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Slerp;
+
+impl Interpolation for Slerp {
+    /// With `c = min(|a·b|, 1) = cos θ` and `u = t` for `t ≤ ½`, `u = 1 − t` above (exact),
+    /// `p = sin(uθ)/sin θ` and `q = sin((1 − u)θ)/sin θ = cos(uθ) − cos θ · p` (the sine
+    /// subtraction formula: one `sin_cos` serves both coefficients, and for `t ∈ [0, 1]` its
+    /// argument stays in `[0, π/4]`); `(ca, cb) = (q, p)` or `(p, q)`. `θ = atan2(sin θ, cos θ)`
+    /// with `sin θ = √((1 − c)(1 + c))`, so `sin(uθ)/sin θ` is a ratio of two consistent
+    /// values and stays accurate down to the smallest angle f32 can tell from zero
+    /// (`sin θ ≥ 3.4e-4` unless it is 0). Where `sin θ = 0` (`a = ±b`, or a dot product ≥ 1
+    /// from non-unit inputs) the coefficients are lerp's `(1 − t, t)`, the limit of slerp.
+    #[inline(always)]
+    fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
+        let one = t.splat_like(1.0);
+        let d = dot::<V, P>(a, b);
+        let flip = shortest_path_sign(d);
+        let c = d.abs().min(one);
+        let sin2 = (one - c) * (one + c);
+        let r = P::rsqrt(sin2);
+        let theta = atan2(sin2 * r, c);
+        let upper = t.splat_like(0.5).lt(t);
+        let u = V::select(upper, one - t, t);
+        let (sin_u, cos_u) = sin_cos(u * theta);
+        let p = sin_u * r;
+        let q = P::mul_add(-c, p, cos_u);
+        // sin²θ is 0 or at least 1.19e-7 for f32 inputs; the threshold only has to catch 0.
+        let parallel = sin2.lt(t.splat_like(1e-12));
+        let p = V::select(parallel, u, p);
+        let q = V::select(parallel, one - u, q);
+        let ca = V::select(upper, p, q);
+        let cb = V::select(upper, q, p);
+        combine::<V, P>(a, ca, b, cb.flip_sign(flip))
+    }
+}
+
+/// Coefficients of Eberly's product form for `f(s, θ) = sin(sθ)/sin θ` on `θ ∈ [0, π/4]`,
+/// `s ∈ [0, 1]`: with `y = 1 − cos θ`,
+///
+/// ```text
+/// f ≈ s·(1 + y(b₁ − a₁s²)(1 + y(b₂ − a₂s²)(1 + y(b₃ − a₃s²))))
+/// ```
+///
+/// Eberly's series has `aᵢ = 1/(i(2i + 1))`, `bᵢ = i/(2i + 1)` with the last term scaled by
+/// a balancing factor; truncated after 3 terms it errs by 6.2e-6 on this range (4 terms:
+/// 6.5e-7). Here all five coefficients of the 3-term form are fitted instead, keeping
+/// `a₁ = b₁` so that `f(1, θ) = 1` exactly: Lawson's iteratively reweighted least squares
+/// for the minimax error on a 401 × 401 grid of `(s, θ)`, started from Eberly's values,
+/// then rounded to f32 and checked on a 3001 × 3001 grid: maximum error 8.23e-7 in exact
+/// arithmetic, at the cost of 3 terms.
+const FAST_A: [f32; 3] = [0.333_473_24, 0.098_018_48, 0.059_999_53];
+const FAST_B: [f32; 3] = [0.333_473_24, 0.390_899_72, 0.568_873_05];
+
+/// The product form above, given `s` and the terms shared by both coefficients:
+/// `by1 = b₁y`, `by2 = b₂y`, `one_by3 = 1 + b₃y`. For `s = 1` the first factor
+/// `b₁y − a₁(s²y)` is exactly 0 (exactly representable in the fused form too, and then
+/// too small to move `1 +` off 1), so `f(1, θ) = 1` and `f(0, θ) = 0` exactly.
+#[inline(always)]
+fn chebyshev_ratio<V: Vector, P: Precision>(s: V, y: V, by1: V, by2: V, one_by3: V) -> V {
+    let one = s.splat_like(1.0);
+    let [a1, a2, a3] = FAST_A;
+    let sy = s * s * y;
+    let f = P::mul_add(-s.splat_like(a3), sy, one_by3);
+    let f = P::mul_add(P::mul_add(-s.splat_like(a2), sy, by2), f, one);
+    let f = P::mul_add(P::mul_add(-s.splat_like(a1), sy, by1), f, one);
+    s * f
+}
+
+#[derive(Clone, Copy)]
+struct SlerpFast;
+
+impl Interpolation for SlerpFast {
+    /// Halves the angle first, as Eberly suggests: with `h = (a + b')/|a + b'|`
+    /// (`= slerp(½)`, `|a + b'|² = 2 + 2c` for unit inputs, `c = |a·b|`), slerp is
+    /// `slerp(2t; a, h)` for `t ≤ ½` and `slerp(2t − 1; h, b')` above, on an angle of at
+    /// most π/4 where a degree-3 polynomial suffices. The result is rewritten in `a` and
+    /// `b'` (`h = (a + b')·r`), so no quaternion is selected or built: only the two
+    /// coefficients.
+    #[inline(always)]
+    fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
+        let one = t.splat_like(1.0);
+        let d = dot::<V, P>(a, b);
+        let flip = shortest_path_sign(d);
+        let c1 = one + d.abs();
+        let r = P::rsqrt(c1 + c1);
+        // cos(θ/2) = |a + b'|/2 = (1 + c)·r.
+        let y = P::mul_add(-c1, r, one);
+        let [b1, b2, b3] = FAST_B;
+        let by1 = y * t.splat_like(b1);
+        let by2 = y * t.splat_like(b2);
+        let one_by3 = P::mul_add(y, t.splat_like(b3), one);
+        let lower = t.le(t.splat_like(0.5));
+        let t2 = t + t;
+        let s1 = V::select(lower, t2, t2 - one);
+        let f0 = chebyshev_ratio::<V, P>(one - s1, y, by1, by2, one_by3);
+        let f1 = chebyshev_ratio::<V, P>(s1, y, by1, by2, one_by3);
+        let (f0r, f1r) = (f0 * r, f1 * r);
+        let ca = V::select(lower, f0 + f1r, f0r);
+        let cb = V::select(lower, f1r, f0r + f1);
+        combine::<V, P>(a, ca, b, cb.flip_sign(flip))
+    }
+}
+
+/// An interpolation with one `t` per element.
+struct PerElement<'a, I> {
+    a: Quats<'a>,
+    b: Quats<'a>,
+    t: &'a [f32],
+    out: QuatsMut<'a>,
+    _op: I,
+}
+
+impl<I: Interpolation> Kernel for PerElement<'_, I> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        let [ax, ay, az, aw] = self.a.c;
+        let [bx, by, bz, bw] = self.b.c;
+        lanes::map(
+            s,
+            [ax, ay, az, aw, bx, by, bz, bw, self.t],
+            self.out.c,
+            #[inline(always)]
+            |[ax, ay, az, aw, bx, by, bz, bw, t]| {
+                I::eval::<S::V, P>([ax, ay, az, aw], [bx, by, bz, bw], t)
+            },
+        );
+    }
+}
+
+/// An interpolation with one `t` for the whole batch.
+struct Uniform<'a, I> {
+    a: Quats<'a>,
+    b: Quats<'a>,
+    t: f32,
+    out: QuatsMut<'a>,
+    _op: I,
+}
+
+impl<I: Interpolation> Kernel for Uniform<'_, I> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        let [ax, ay, az, aw] = self.a.c;
+        let [bx, by, bz, bw] = self.b.c;
+        let t = s.splat(self.t);
+        lanes::map(
+            s,
+            [ax, ay, az, aw, bx, by, bz, bw],
+            self.out.c,
+            #[inline(always)]
+            |[ax, ay, az, aw, bx, by, bz, bw]| {
+                I::eval::<S::V, P>([ax, ay, az, aw], [bx, by, bz, bw], t)
+            },
+        );
+    }
+}
+
+impl Kernels {
+    fn interpolate<I: Interpolation>(
+        &self,
+        op: I,
+        a: Quats<'_>,
+        b: Quats<'_>,
+        t: &[f32],
+        out: QuatsMut<'_>,
+    ) -> Result<(), Error> {
+        expect_len("b", a.len(), b.len())?;
+        expect_len("t", a.len(), t.len())?;
+        expect_len("out", a.len(), out.len())?;
+        self.run(PerElement { a, b, t, out, _op: op });
+        Ok(())
+    }
+
+    fn interpolate_uniform<I: Interpolation>(
+        &self,
+        op: I,
+        a: Quats<'_>,
+        b: Quats<'_>,
+        t: f32,
+        out: QuatsMut<'_>,
+    ) -> Result<(), Error> {
+        expect_len("b", a.len(), b.len())?;
+        expect_len("out", a.len(), out.len())?;
+        self.run(Uniform { a, b, t, out, _op: op });
+        Ok(())
+    }
+
+    /// `out[i] = (1 − t[i])·a[i] + t[i]·b[i]`, component-wise: no normalisation and no sign
+    /// flip (so `a` and `−a` interpolate through zero), as [`crate::reference::quat_lerp`].
+    ///
+    /// Exact at `t = 0` and `t = 1` for finite inputs; `t` outside `[0, 1]` extrapolates
+    /// along the straight line. NaN in a component of `a`, `b` or in `t` gives NaN in that
+    /// output component (all four for `t`). Any inputs are accepted (not only unit ones).
+    /// Error: the deterministic mode is bit-identical to the reference's f32 instance (two
+    /// products and a sum, ≤ 1.5 ulp of the largest term); the fast mode fuses one product.
+    ///
+    /// All batches must have the same length ([`Error::LengthMismatch`] otherwise, before
+    /// anything is written).
+    pub fn quat_lerp(
+        &self,
+        a: Quats<'_>,
+        b: Quats<'_>,
+        t: &[f32],
+        out: QuatsMut<'_>,
+    ) -> Result<(), Error> {
+        self.interpolate(Lerp, a, b, t, out)
+    }
+
+    /// [`Kernels::quat_lerp`] with one `t` for every element.
+    pub fn quat_lerp_uniform(
+        &self,
+        a: Quats<'_>,
+        b: Quats<'_>,
+        t: f32,
+        out: QuatsMut<'_>,
+    ) -> Result<(), Error> {
+        self.interpolate_uniform(Lerp, a, b, t, out)
+    }
+
+    /// Normalised lerp along the shortest path, as [`crate::reference::quat_nlerp`]: with
+    /// `b' = −b[i]` where `a[i]·b[i] < 0` and `b[i]` otherwise,
+    /// `out[i] = normalize((1 − t[i])·a[i] + t[i]·b')`.
+    ///
+    /// Error ≤ 1e-6 absolute per component on unit inputs with `t ∈ [0, 1]`, where the sum
+    /// has norm at least `1/√2`. Non-unit inputs are blended as they are, and the result is
+    /// normalised. Outside `[0, 1]` `t` extrapolates along the line before normalising; where
+    /// the sum vanishes (zero inputs, or extrapolating through the origin) the result is NaN,
+    /// as it is for NaN in any input (every component).
+    ///
+    /// All batches must have the same length ([`Error::LengthMismatch`] otherwise, before
+    /// anything is written).
+    pub fn quat_nlerp(
+        &self,
+        a: Quats<'_>,
+        b: Quats<'_>,
+        t: &[f32],
+        out: QuatsMut<'_>,
+    ) -> Result<(), Error> {
+        self.interpolate(Nlerp, a, b, t, out)
+    }
+
+    /// [`Kernels::quat_nlerp`] with one `t` for every element.
+    pub fn quat_nlerp_uniform(
+        &self,
+        a: Quats<'_>,
+        b: Quats<'_>,
+        t: f32,
+        out: QuatsMut<'_>,
+    ) -> Result<(), Error> {
+        self.interpolate_uniform(Nlerp, a, b, t, out)
+    }
+
+    /// Spherical linear interpolation of unit quaternions along the shortest path, at
+    /// constant angular velocity, as [`crate::reference::quat_slerp`]: with `b'` the
+    /// shortest-path sign of `b[i]` and `θ` the 4D angle between `a[i]` and `b'`,
+    /// `out[i] = (sin((1 − t)θ)·a[i] + sin(tθ)·b') / sin θ`.
+    ///
+    /// - Safe near parallel: the two ratios are computed as `sin(uθ)/sin θ` with `θ` from
+    ///   `atan2` of the same `sin θ`, which stays accurate for the smallest nonzero angle; for
+    ///   `sin θ = 0` (`b = ±a`) the coefficients are `(1 − t, t)`, the limit, so `b = −a`
+    ///   gives `a` (q and −q are one rotation).
+    /// - Endpoints: exactly `a` at `t = 0` and exactly `b'` at `t = 1` (up to the sign of
+    ///   zero components).
+    /// - `t` outside `[0, 1]` extrapolates along the great circle (the formula above for any
+    ///   `t`; the crate's `sin_cos` keeps its accuracy up to `|tθ| ≈ 1e4`). NaN in any
+    ///   input (`t` included) gives NaN in every component.
+    /// - Non-unit inputs are not normalised: `cos θ` is taken as `min(|a·b|, 1)` and the
+    ///   coefficients are applied to the inputs as they are (a dot product ≥ 1 gives lerp).
+    ///
+    /// Error ≤ 2e-6 absolute per component against the f64 reference on unit inputs with
+    /// `t ∈ [0, 1]`, both modes.
+    ///
+    /// All batches must have the same length ([`Error::LengthMismatch`] otherwise, before
+    /// anything is written).
+    pub fn quat_slerp(
+        &self,
+        a: Quats<'_>,
+        b: Quats<'_>,
+        t: &[f32],
+        out: QuatsMut<'_>,
+    ) -> Result<(), Error> {
+        self.interpolate(Slerp, a, b, t, out)
+    }
+
+    /// [`Kernels::quat_slerp`] with one `t` for every element.
+    pub fn quat_slerp_uniform(
+        &self,
+        a: Quats<'_>,
+        b: Quats<'_>,
+        t: f32,
+        out: QuatsMut<'_>,
+    ) -> Result<(), Error> {
+        self.interpolate_uniform(Slerp, a, b, t, out)
+    }
+
+    /// Fast approximate slerp of unit quaternions along the shortest path: no trigonometry
+    /// and no division other than one `1/√x` per element (correctly rounded in the
+    /// deterministic mode, a refined estimate in the fast mode).
+    ///
+    /// Method, in the style of David Eberly's "A Fast and Accurate Algorithm for Computing
+    /// SLERP" (2011, and its revised error analysis): the angle is halved first,
+    /// `h = (a + b')/|a + b'|` (the one `1/√x`), so that each half is an interpolation over
+    /// at most π/4; there `sin(sθ)/sin θ` is Eberly's product-form polynomial of degree 3
+    /// in `cos θ` and 7 in `s`, with its five coefficients fitted for the least maximum
+    /// error on that range (8.2e-7, against 6.2e-6 for Eberly's own 3-term coefficients;
+    /// see the fitting notes at `FAST_A` in the source). The two coefficients are then
+    /// applied to `a` and `b'` directly; the result is not normalised again (its norm is
+    /// within about 2e-6 of 1).
+    ///
+    /// Error ≤ 5e-6 absolute per component against the exact f64 slerp on unit inputs with
+    /// `t ∈ [0, 1]` (shortest path), both modes. Exactly `a` at `t = 0`, exactly `b'` at
+    /// `t = 1`, and `h` at `t = ½`; `b = −a` gives `a` (up to rounding). Outside `[0, 1]` the
+    /// polynomial in `t` is continued: finite for finite `t`, close to slerp just past the
+    /// ends but drifting off it (measured: within 2e-6 of slerp for `t ∈ [−0.1, 1.1]`, 7e-5
+    /// on `[−0.5, 1.5]`, 4e-3 on `[−1, 2]`; use [`Kernels::quat_slerp`] to extrapolate). NaN
+    /// in any input gives NaN in every component. Non-unit inputs are blended as they are.
+    ///
+    /// All batches must have the same length ([`Error::LengthMismatch`] otherwise, before
+    /// anything is written).
+    pub fn quat_slerp_fast(
+        &self,
+        a: Quats<'_>,
+        b: Quats<'_>,
+        t: &[f32],
+        out: QuatsMut<'_>,
+    ) -> Result<(), Error> {
+        self.interpolate(SlerpFast, a, b, t, out)
+    }
+
+    /// [`Kernels::quat_slerp_fast`] with one `t` for every element.
+    pub fn quat_slerp_fast_uniform(
+        &self,
+        a: Quats<'_>,
+        b: Quats<'_>,
+        t: f32,
+        out: QuatsMut<'_>,
+    ) -> Result<(), Error> {
+        self.interpolate_uniform(SlerpFast, a, b, t, out)
+    }
+}
