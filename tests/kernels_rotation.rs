@@ -161,15 +161,22 @@ fn orthonormalize(k: Kernels, m: &Soa<9>) -> Soa<9> {
 // ---------------------------------------------------------------------------------------
 // Error of each kernel over a batch against the f64 reference.
 
-/// Rotation and inverse rotation, relative to `|q|² · max(1, |v|)`.
-fn rotate_errors(k: Kernels, q: &Soa<4>, v: &Soa<3>) -> [f64; 2] {
+/// Rotation and inverse rotation, relative to `max(1, |q|²) · max(1, |v|)`: against the
+/// reference's sandwich products `q v q*` and `q* v q` for unit `q`, and against its matrix
+/// `to_mat3(q) · v` (what the kernel documents for every `q`) otherwise.
+fn rotate_errors(k: Kernels, q: &Soa<4>, v: &Soa<3>, unit: bool) -> [f64; 2] {
     let (rot, inv) = (rotate(k, q, v), inverse_rotate(k, q, v));
     let mut e = [0.0f64; 2];
     for i in 0..q.len() {
         let (qi, vi) = (quat64(q.row(i)), vec64(v.row(i)));
-        let scale = qi.norm_squared() * vi.length().max(1.0);
-        e[0] = e[0].max(diff(&rot.row(i), &qi.rotate_vec3(vi).to_array()) / scale);
-        e[1] = e[1].max(diff(&inv.row(i), &qi.inverse_rotate_vec3(vi).to_array()) / scale);
+        let scale = qi.norm_squared().max(1.0) * vi.length().max(1.0);
+        let (want, want_inv) = if unit {
+            (qi.rotate_vec3(vi), qi.inverse_rotate_vec3(vi))
+        } else {
+            (qi.to_mat3().mul_vec3(vi), qi.conjugate().to_mat3().mul_vec3(vi))
+        };
+        e[0] = e[0].max(diff(&rot.row(i), &want.to_array()) / scale);
+        e[1] = e[1].max(diff(&inv.row(i), &want_inv.to_array()) / scale);
     }
     e
 }
@@ -243,15 +250,16 @@ fn rotate_accuracy_over_a_million_inputs() {
     let q = random_quats(&mut rng, N, (1.0, 1.0));
     let v = random_vecs(&mut rng, N, 1.0);
     for k in every_backend_and_mode() {
-        let e = rotate_errors(k, &q, &v);
+        let e = rotate_errors(k, &q, &v, true);
         eprintln!("{}: rotate {:.2e} inverse rotate {:.2e}", all_modes_note(k), e[0], e[1]);
         assert!(e[0] <= 1e-6 && e[1] <= 1e-6, "{}: {e:?}", all_modes_note(k));
     }
-    // Non-unit quaternions scale the result by |q|²: the same bound relative to that.
+    // Non-unit quaternions give the matrix's product: the same bound relative to
+    // max(1, |q|²).
     let q = random_quats(&mut rng, N / 8, (0.1, 10.0));
     let v = random_vecs(&mut rng, N / 8, 100.0);
     for k in every_backend_and_mode() {
-        let e = rotate_errors(k, &q, &v);
+        let e = rotate_errors(k, &q, &v, false);
         assert!(e[0] <= 1e-6 && e[1] <= 1e-6, "{}: non-unit {e:?}", all_modes_note(k));
     }
 }
@@ -397,8 +405,8 @@ fn rotate_edge_cases() {
         [NAN, 0.0, 0.0, 1.0], // NaN
         [0.0, 0.0, 0.0, 1.0], // identity on an infinite vector
         [0.0, 0.0, h, h],     // π/2 about z on a denormal
-        [0.0, 0.0, 0.0, 2.0], // non-unit: scales by |q|² = 4
-        [0.0, 0.0, 0.0, 0.0], // zero quaternion: zero vector
+        [0.0, 0.0, 0.0, 2.0], // non-unit, no vector part: quat_to_mat3's matrix is I
+        [0.0, 0.0, 1.0, 1.0], // non-unit: quat_to_mat3's [[−1, −2, 0], [2, −1, 0], [0, 0, 1]]
     ];
     let vs = [
         [1.0, 2.0, 3.0],
@@ -424,9 +432,10 @@ fn rotate_edge_cases() {
         assert!(r.row(4).iter().all(|c| c.is_nan()), "{note}");
         assert!(r.row(5).iter().any(|c| !c.is_finite()), "{note}");
         assert!(diff(&r.row(6), &[0.0, 1e-40, 0.0]) < 1e-44, "{note}: {:?}", r.row(6));
-        assert_eq!(r.row(7), [4.0, -8.0, 2.0], "{note}");
-        assert_eq!(inv.row(7), [4.0, -8.0, 2.0], "{note}");
-        assert_eq!(r.row(8), [0.0, 0.0, 0.0], "{note}");
+        assert_eq!(r.row(7), [1.0, -2.0, 0.5], "{note}");
+        assert_eq!(inv.row(7), [1.0, -2.0, 0.5], "{note}");
+        assert_eq!(r.row(8), [-5.0, 0.0, 3.0], "{note}");
+        assert_eq!(inv.row(8), [3.0, -4.0, 3.0], "{note}");
     }
 }
 
@@ -749,7 +758,7 @@ proptest! {
         let q = rows_of(rows.iter().map(|(q, _, s)| q.scale(*s).cast::<f32>().to_xyzw()));
         let v = rows_of(rows.iter().map(|(_, v, _)| v.to_array().map(|c| c as f32)));
         for k in every_backend_and_mode() {
-            let e = rotate_errors(k, &q, &v);
+            let e = rotate_errors(k, &q, &v, false);
             prop_assert!(e[0] <= 1e-6 && e[1] <= 1e-6, "{}: {:?}", all_modes_note(k), e);
         }
     }

@@ -39,13 +39,7 @@ impl Kernel for Orthonormalize<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        lanes::map(
-            s,
-            self.m.c,
-            self.out.c,
-            #[inline(always)]
-            |m| gram_schmidt::<S::V, P>(m),
-        );
+        lanes::map(s, self.m.c, self.out.c, gram_schmidt::<S::V, P>);
     }
 }
 

@@ -19,13 +19,7 @@ impl Kernel for ToMat3<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        lanes::map(
-            s,
-            self.q.c,
-            self.out.c,
-            #[inline(always)]
-            |q| algebra::quat_to_mat3(q),
-        );
+        lanes::map(s, self.q.c, self.out.c, algebra::quat_to_mat3::<S::V>);
     }
 }
 
@@ -67,7 +61,7 @@ impl Kernel for ToAffine<'_> {
 /// rotation), so one normalisation — one square root and one division — gives the
 /// quaternion, and the sign is flipped to `w ≥ 0`.
 #[inline(always)]
-fn mat3_to_quat<V: Vector, P: Precision>(m: [V; 9]) -> [V; 4] {
+pub(crate) fn mat3_to_quat<V: Vector, P: Precision>(m: [V; 9]) -> [V; 4] {
     let [m00, m10, m20, m01, m11, m21, m02, m12, m22] = m;
     let one = m00.splat_like(1.0);
     let tr = m00 + m11 + m22;
@@ -108,13 +102,7 @@ impl Kernel for FromMat3<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        lanes::map(
-            s,
-            self.m.c,
-            self.out.c,
-            #[inline(always)]
-            |m| mat3_to_quat::<S::V, P>(m),
-        );
+        lanes::map(s, self.m.c, self.out.c, mat3_to_quat::<S::V, P>);
     }
 }
 

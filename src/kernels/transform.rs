@@ -54,22 +54,7 @@ impl Kernel for Trs<'_> {
             self.out.c,
             #[inline(always)]
             |[tx, ty, tz, qx, qy, qz, qw, sx, sy, sz]| {
-                let [m00, m10, m20, m01, m11, m21, m02, m12, m22] =
-                    algebra::quat_to_mat3([qx, qy, qz, qw]);
-                [
-                    m00 * sx,
-                    m10 * sx,
-                    m20 * sx,
-                    m01 * sy,
-                    m11 * sy,
-                    m21 * sy,
-                    m02 * sz,
-                    m12 * sz,
-                    m22 * sz,
-                    tx,
-                    ty,
-                    tz,
-                ]
+                algebra::trs_to_affine([tx, ty, tz], [qx, qy, qz, qw], [sx, sy, sz])
             },
         );
     }
