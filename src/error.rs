@@ -63,6 +63,13 @@ pub enum Error {
         /// What is wrong.
         what: &'static str,
     },
+    /// An animation track given to a clip builder is malformed.
+    InvalidTrack {
+        /// The track's index, in the order the tracks were added.
+        track: usize,
+        /// What is wrong.
+        what: &'static str,
+    },
 }
 
 impl fmt::Display for Error {
@@ -91,6 +98,7 @@ impl fmt::Display for Error {
                 write!(f, "the {backend} backend is not available on this CPU or build")
             }
             Error::InvalidArgument { what } => write!(f, "invalid argument: {what}"),
+            Error::InvalidTrack { track, what } => write!(f, "animation track {track}: {what}"),
         }
     }
 }
