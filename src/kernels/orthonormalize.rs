@@ -39,7 +39,17 @@ impl Kernel for Orthonormalize<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        lanes::map(s, self.m.c, self.out.c, gram_schmidt::<S::V, P>);
+        // A closure marked `#[inline(always)]`, not the function item itself: that would be
+        // called through a shim that is not inlined into the backend's target features.
+        lanes::map(
+            s,
+            self.m.c,
+            self.out.c,
+            #[inline(always)]
+            |[m00, m10, m20, m01, m11, m21, m02, m12, m22]| {
+                gram_schmidt::<S::V, P>([m00, m10, m20, m01, m11, m21, m02, m12, m22])
+            },
+        );
     }
 }
 

@@ -19,7 +19,15 @@ impl Kernel for ToMat3<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        lanes::map(s, self.q.c, self.out.c, algebra::quat_to_mat3::<S::V>);
+        // A closure marked `#[inline(always)]`, not the function item itself: that would be
+        // called through a shim that is not inlined into the backend's target features.
+        lanes::map(
+            s,
+            self.q.c,
+            self.out.c,
+            #[inline(always)]
+            |[x, y, z, w]| algebra::quat_to_mat3([x, y, z, w]),
+        );
     }
 }
 
@@ -102,7 +110,15 @@ impl Kernel for FromMat3<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        lanes::map(s, self.m.c, self.out.c, mat3_to_quat::<S::V, P>);
+        lanes::map(
+            s,
+            self.m.c,
+            self.out.c,
+            #[inline(always)]
+            |[m00, m10, m20, m01, m11, m21, m02, m12, m22]| {
+                mat3_to_quat::<S::V, P>([m00, m10, m20, m01, m11, m21, m02, m12, m22])
+            },
+        );
     }
 }
 
