@@ -25,9 +25,7 @@ pub fn vec3() -> impl Strategy<Value = Vec3<f64>> {
 /// Unit quaternions, with both signs of `w`.
 pub fn unit_quat() -> impl Strategy<Value = Quat<f64>> {
     (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0)
-        .prop_filter("not too short", |(w, x, y, z)| {
-            w * w + x * x + y * y + z * z > 1e-4
-        })
+        .prop_filter("not too short", |(w, x, y, z)| w * w + x * x + y * y + z * z > 1e-4)
         .prop_map(|(w, x, y, z)| Quat::new(w, x, y, z).normalize())
 }
 
@@ -41,4 +39,5 @@ pub fn quat_distance(a: Quat<f64>, b: Quat<f64>) -> f64 {
     a.max_abs_diff(b).min(a.max_abs_diff(-b))
 }
 
+pub mod catalogue;
 pub mod soa;
