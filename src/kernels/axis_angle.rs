@@ -1,1 +1,327 @@
 //! Batched axis-angle and rotation-vector ↔ quaternion conversions.
+//!
+//! Conventions (DESIGN.md, and the reference path's `Quat::from_axis_angle`,
+//! `Quat::to_axis_angle`, `rotvec_to_quat`, `quat_to_rotvec`): the rotation by `θ` about the
+//! unit axis `u` is `cos(θ/2) + sin(θ/2)·u`; a quaternion's angle is `2·atan2(|v|, w)` and its
+//! axis `v/|v|`, with axis `+x` for the zero rotation; a rotation vector is `θ·u`, and the
+//! shortest one has `θ ∈ [0, π]`.
+//!
+//! Error bounds against the f64 reference, per component, deterministic / fast mode
+//! (asserted by `tests/kernels_axis_angle.rs` over 10⁶ inputs per kernel and mode; measured
+//! maxima in brackets, the fast ones from the SSE2/AVX2 estimates, AVX-512's being smaller):
+//!
+//! | operation                       | inputs                  | bound (measured) |
+//! |---------------------------------|-------------------------|------------------|
+//! | [`Kernels::axis_angle_to_quat`] | non-zero axis, `|θ| ≤ 2·10⁵` | 3e-7 / 4e-7 (2.1e-7 / 3.0e-7) |
+//! | [`Kernels::quat_to_axis_angle`] | non-zero `q`, axis      | 3e-7 / 4e-7 (1.5e-7 / 2.5e-7) |
+//! | [`Kernels::quat_to_axis_angle`] | non-zero `q`, angle     | 5e-7 (3.8e-7) |
+//! | [`Kernels::rotvec_to_quat`]     | `|v| ≤ π`               | 3e-7 (1.8e-7 / 2.7e-7) |
+//! | [`Kernels::rotvec_to_quat`]     | `|v| ≤ 4π`              | 1e-6 (6.4e-7) |
+//! | [`Kernels::rotvec_to_quat`]     | any `|v|`               | 3e-7 + 8e-8·|v| (slope 6.2e-8) |
+//! | [`Kernels::quat_to_rotvec`]     | non-zero `q`            | 8e-7 / 1.2e-6 (6.0e-7 / 7.8e-7) |
+//!
+//! The growth of the rotation-vector → quaternion error with `|v|` is the rounding of
+//! `θ = sqrt(x² + y² + z²)` in `f32` (up to 1.5e-7 relative), which moves `θ/2` by up to
+//! 7.5e-8·θ; the reference computes `θ` in f64 from the same inputs. Axis-angle input has no
+//! such term (the angle is given).
+//!
+//! Vectors whose squared length would underflow or overflow `f32` (shorter than about
+//! 2⁻⁴⁰ or longer than about 2⁵⁰) are rescaled by a power of two first — a rare slow path
+//! taken only by chunks that hold one, and bit-identical to the common path for every other
+//! lane — so the axes of tiny and huge vectors are as accurate as those of ordinary ones.
+
+use crate::dispatch::Kernel;
+use crate::lanes::{self, Mask, Precision, Simd, Vector, math};
+use crate::soa::{Quats, QuatsMut, Vec3s, Vec3sMut, expect_len};
+use crate::{Error, Kernels};
+
+/// Squared lengths below this (|v| < 2⁻⁴⁰) take the rescaling path: 2⁻⁸⁰.
+const TINY: f32 = f32::from_bits((127 - 80) << 23);
+/// Squared lengths above this (|v| > 2⁵⁰/√3) take the rescaling path: 2¹⁰⁰.
+const HUGE: f32 = f32::from_bits((127 + 100) << 23);
+/// The scale for tiny vectors, 2⁸⁹: the largest component `m` is then in `[2⁻⁶⁰, 2⁴⁹)`
+/// (from `m ≥ 2⁻¹⁴⁹`, the smallest subnormal, and `m² ≤ |v|² < 2⁻⁸⁰`).
+const SCALE_UP: f32 = f32::from_bits((127 + 89) << 23);
+/// The scale for huge vectors, 2⁻⁸⁰: `m` is then in `(2⁻³¹, 2⁴⁸)`.
+const SCALE_DOWN: f32 = f32::from_bits((127 - 80) << 23);
+
+/// `v` and `extra` rescaled by the same power of two where `|v|²` (`n2`) is below [`TINY`]
+/// (zero included) or above [`HUGE`], and `|v|²` recomputed — NaN if a component is
+/// infinite. This is a slow path taken only by chunks holding such a lane. Power-of-two
+/// scaling is exact, so it leaves every direction and ratio unchanged; the other lanes are
+/// multiplied by exactly 1 and give the same bits as without the slow path, so no lane
+/// depends on its neighbours. NaN lanes never trigger it.
+#[inline(always)]
+fn rescale<V: Vector, const N: usize>(v: [V; 3], extra: [V; N], n2: V) -> ([V; 3], [V; N], V) {
+    let c = |x: f32| n2.splat_like(x);
+    let tiny = n2.lt(c(TINY));
+    let huge = c(HUGE).lt(n2);
+    if !(tiny | huge).any() {
+        return (v, extra, n2);
+    }
+    let s = V::select(tiny, c(SCALE_UP), V::select(huge, c(SCALE_DOWN), c(1.0)));
+    let [x, y, z] = v;
+    let (x, y, z) = (x * s, y * s, z * s);
+    let mut extra = extra;
+    for e in extra.iter_mut() {
+        *e = *e * s;
+    }
+    // Still above HUGE only if a component is infinite: NaN then, so that every output
+    // that depends on the direction is NaN (rather than 0 for the finite components).
+    let n2 = x * x + y * y + z * z;
+    ([x, y, z], extra, V::select(c(HUGE).lt(n2), c(f32::NAN), n2))
+}
+
+/// The unit axis `v/|v|` (non-finite where `v = 0`), the angle `2·atan2(|v|, w)` in
+/// `[0, 2π]`, and the mask of lanes where `v = 0`.
+#[inline(always)]
+fn polar<V: Vector, P: Precision>(q: [V; 4]) -> ([V; 3], V, V::Mask) {
+    let [x, y, z, w] = q;
+    let n2 = x * x + y * y + z * z;
+    let ([x, y, z], [w], n2) = rescale([x, y, z], [w], n2);
+    let n = n2.sqrt();
+    let inv = P::recip(n);
+    let half = math::atan2(n, w);
+    ([x * inv, y * inv, z * inv], half + half, n2.eq(n2.splat_like(0.0)))
+}
+
+struct AxisAngleToQuat<'a> {
+    axis: Vec3s<'a>,
+    angle: &'a [f32],
+    out: QuatsMut<'a>,
+}
+
+impl Kernel for AxisAngleToQuat<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        let [ax, ay, az] = self.axis.c;
+        lanes::map(
+            s,
+            [ax, ay, az, self.angle],
+            self.out.c,
+            #[inline(always)]
+            |[x, y, z, angle]| {
+                let c = |v: f32| x.splat_like(v);
+                let d = x * x + y * y + z * z;
+                let ([x, y, z], [], d) = rescale([x, y, z], [], d);
+                let (sin, cos) = math::sin_cos(angle * c(0.5));
+                let k = sin * P::rsqrt(d);
+                let zero = d.eq(c(0.0));
+                let o = c(0.0);
+                [
+                    S::V::select(zero, o, x * k),
+                    S::V::select(zero, o, y * k),
+                    S::V::select(zero, o, z * k),
+                    S::V::select(zero, c(1.0), cos),
+                ]
+            },
+        );
+    }
+}
+
+struct QuatToAxisAngle<'a> {
+    q: Quats<'a>,
+    axis: Vec3sMut<'a>,
+    angle: &'a mut [f32],
+}
+
+impl Kernel for QuatToAxisAngle<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        let [ox, oy, oz] = self.axis.c;
+        lanes::map(
+            s,
+            self.q.c,
+            [ox, oy, oz, self.angle],
+            #[inline(always)]
+            |q| {
+                let ([ux, uy, uz], angle, zero) = polar::<S::V, P>(q);
+                let o = q[0].splat_like(0.0);
+                [
+                    S::V::select(zero, q[0].splat_like(1.0), ux),
+                    S::V::select(zero, o, uy),
+                    S::V::select(zero, o, uz),
+                    angle,
+                ]
+            },
+        );
+    }
+}
+
+struct RotvecToQuat<'a> {
+    v: Vec3s<'a>,
+    out: QuatsMut<'a>,
+}
+
+/// Below this angle `sin(θ/2)/θ` comes from its series, `½ − θ²/48 + θ⁴/3840` (truncation
+/// below 4e-10 relative), rather than a division.
+const SERIES_BELOW: f32 = 0.25;
+
+impl Kernel for RotvecToQuat<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        lanes::map(
+            s,
+            self.v.c,
+            self.out.c,
+            #[inline(always)]
+            |[x, y, z]| {
+                let c = |v: f32| x.splat_like(v);
+                let t2 = x * x + y * y + z * z;
+                let t = t2.sqrt();
+                let (sin, cos) = math::sin_cos(t * c(0.5));
+                let series = c(0.5) + t2 * (c(-1.0 / 48.0) + t2 * c(1.0 / 3840.0));
+                // The division's 0/0 at t = 0 is never selected.
+                let k = S::V::select(t.lt(c(SERIES_BELOW)), series, sin * P::recip(t));
+                [x * k, y * k, z * k, cos]
+            },
+        );
+    }
+}
+
+struct QuatToRotvec<'a> {
+    q: Quats<'a>,
+    out: Vec3sMut<'a>,
+}
+
+impl Kernel for QuatToRotvec<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        lanes::map(
+            s,
+            self.q.c,
+            self.out.c,
+            #[inline(always)]
+            |q| {
+                let o = q[3].splat_like(0.0);
+                // The shortest rotation: flip q to w ≥ 0 (w < 0 strictly, as the reference
+                // does, so w = −0 keeps its sign and gives the angle π).
+                let flip = S::V::select(q[3].lt(o), o.splat_like(-0.0), o);
+                let q = [
+                    q[0].flip_sign(flip),
+                    q[1].flip_sign(flip),
+                    q[2].flip_sign(flip),
+                    q[3].flip_sign(flip),
+                ];
+                let ([ux, uy, uz], angle, zero) = polar::<S::V, P>(q);
+                [
+                    S::V::select(zero, o, ux * angle),
+                    S::V::select(zero, o, uy * angle),
+                    S::V::select(zero, o, uz * angle),
+                ]
+            },
+        );
+    }
+}
+
+impl Kernels {
+    /// `out[i]` = the rotation by `angle[i]` (radians, right-hand rule) about `axis[i]`:
+    /// `cos(θ/2) + sin(θ/2)·axis/|axis|`.
+    ///
+    /// The axis is normalised here, at any length (tiny and huge axes are rescaled first). A
+    /// zero axis (±0 components) gives the identity `(0, 0, 0, 1)`, whatever the angle. A NaN
+    /// or infinite axis component gives NaN `x, y, z` (and `w = cos(θ/2)`); a NaN or infinite
+    /// angle gives NaN components (unless the axis is zero). For `|θ| > 2·10⁵` the angle
+    /// loses accuracy as [`Kernels::sin_cos`] documents, but the result stays a unit
+    /// quaternion about the given axis.
+    ///
+    /// Error per component against the f64 reference for every non-zero finite axis and
+    /// `|θ| ≤ 2·10⁵`: ≤ 3e-7 deterministic, ≤ 4e-7 fast (measured 2.1e-7 and 3.0e-7).
+    ///
+    /// All batches must have the same length ([`Error::LengthMismatch`] otherwise, before
+    /// anything is written).
+    pub fn axis_angle_to_quat(
+        &self,
+        axis: Vec3s<'_>,
+        angle: &[f32],
+        out: QuatsMut<'_>,
+    ) -> Result<(), Error> {
+        expect_len("angle", axis.len(), angle.len())?;
+        expect_len("out", axis.len(), out.len())?;
+        self.run(AxisAngleToQuat { axis, angle, out });
+        Ok(())
+    }
+
+    /// The axis and angle of each quaternion, as DESIGN.md and the reference's
+    /// `Quat::to_axis_angle` fix them: `angle = 2·atan2(|v|, w)` in `[0, 2π]` and
+    /// `axis = v/|v|`.
+    ///
+    /// The angle is **not** canonicalised: `q` gives `(u, θ)` and `−q` gives `(−u, 2π − θ)`,
+    /// the same rotation (use [`Kernels::quat_to_rotvec`] for the shortest one). The norm of
+    /// `q` does not matter (any non-zero length works, tiny and huge included). When `v = 0`
+    /// the axis is `+x` and the angle `0` for `w > 0` or `w = +0`, `2π` for `w < 0` or
+    /// `w = −0`. A NaN `x`, `y` or `z` gives a NaN axis and angle; a NaN `w` a NaN angle
+    /// (the axis is still `v/|v|`); an infinite `x`, `y` or `z` a NaN axis and angle; an
+    /// infinite `w` (with finite `v`) the angle 0 or 2π and the axis `v/|v|`.
+    ///
+    /// Error against the f64 reference for every non-zero finite quaternion: axis ≤ 3e-7 per
+    /// component deterministic, ≤ 4e-7 fast (measured 1.5e-7 and 2.5e-7); angle ≤ 5e-7 in
+    /// both modes (measured 3.8e-7; half an ulp of 2π is 2.4e-7). Tiny angles are accurate
+    /// to a few ulp relative. The axis of a rotation by a tiny angle is as accurate (it is
+    /// `v/|v|` of the exact input), but it means little when `q` came from rounded arithmetic.
+    ///
+    /// All batches must have the same length ([`Error::LengthMismatch`] otherwise, before
+    /// anything is written).
+    pub fn quat_to_axis_angle(
+        &self,
+        q: Quats<'_>,
+        axis: Vec3sMut<'_>,
+        angle: &mut [f32],
+    ) -> Result<(), Error> {
+        expect_len("axis", q.len(), axis.len())?;
+        expect_len("angle", q.len(), angle.len())?;
+        self.run(QuatToAxisAngle { q, axis, angle });
+        Ok(())
+    }
+
+    /// `out[i] = exp((0, v[i]/2))`, the unit quaternion of the rotation vector `v = θ·u`:
+    /// `cos(θ/2) + (sin(θ/2)/θ)·v`.
+    ///
+    /// `sin(θ/2)/θ` comes from its series below `θ = 0.25`, so tiny vectors give
+    /// `(v/2, 1)` exactly (subnormal ones included) and the zero vector the identity; no axis
+    /// is normalised. `θ > π` gives `w < 0`, as the reference does. NaN gives NaN;
+    /// `|v| ≥ 2⁶⁴` (whose `|v|²` overflows) and infinite components give NaN; for
+    /// `θ > 2·10⁵` the half-angle is beyond the exact range reduction of
+    /// [`Kernels::sin_cos`], but the result stays a unit quaternion about `v`.
+    ///
+    /// Error per component against the f64 reference, both modes: ≤ 3e-7 for `|v| ≤ π`
+    /// (measured 1.8e-7 deterministic, 2.7e-7 fast), ≤ 1e-6 for `|v| ≤ 4π` (measured 6.4e-7),
+    /// and ≤ 3e-7 + 8e-8·|v| at any length (measured slope 6.2e-8): `θ = |v|` is computed in
+    /// `f32`, rounded by up to 1.5e-7 relative, which moves `θ/2` by up to 7.5e-8·θ.
+    ///
+    /// Both batches must have the same length ([`Error::LengthMismatch`] otherwise, before
+    /// anything is written).
+    pub fn rotvec_to_quat(&self, v: Vec3s<'_>, out: QuatsMut<'_>) -> Result<(), Error> {
+        expect_len("out", v.len(), out.len())?;
+        self.run(RotvecToQuat { v, out });
+        Ok(())
+    }
+
+    /// The shortest rotation vector of each quaternion, as the reference's `quat_to_rotvec`:
+    /// `q` is flipped to `w ≥ 0` (when `w < 0`; `w = −0` is kept), then
+    /// `θ·u = 2·atan2(|v|, w)·v/|v|`, so `|out| = θ ∈ [0, π]`.
+    ///
+    /// The norm of `q` does not matter (any non-zero length, tiny and huge included). The
+    /// identity (`v = 0`) gives the zero vector. Tiny rotations are exact to a few ulp
+    /// relative (`quat_to_rotvec(rotvec_to_quat(v)) = v` within 4 ulp for tiny `v`). NaN gives
+    /// NaN; an infinite `x`, `y` or `z` gives NaN.
+    ///
+    /// Error per component against the f64 reference for every non-zero finite quaternion:
+    /// ≤ 8e-7 deterministic, ≤ 1.2e-6 fast (measured 6.0e-7 and 7.8e-7). The components
+    /// reach π, where half an ulp is 1.2e-7; the error is that of the angle (≤ 2 ulp of
+    /// `atan2`, doubled) plus π times that of the axis. Near `θ = π` (`w ≈ 0`) the result is
+    /// as accurate, but there the rotation vector itself is discontinuous: `w = ±ε` give
+    /// `≈ ±π·u`, so a quaternion that came out of rounded arithmetic may land on either.
+    ///
+    /// Both batches must have the same length ([`Error::LengthMismatch`] otherwise, before
+    /// anything is written).
+    pub fn quat_to_rotvec(&self, q: Quats<'_>, out: Vec3sMut<'_>) -> Result<(), Error> {
+        expect_len("out", q.len(), out.len())?;
+        self.run(QuatToRotvec { q, out });
+        Ok(())
+    }
+}
