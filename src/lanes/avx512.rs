@@ -1,7 +1,7 @@
 //! The AVX-512F backend: sixteen `f32` lanes in `__m512`, `__mmask16` masks, detected at run
 //! time. The last partial chunk uses the native masked load and store.
 
-use super::{Mask, Simd, Vector, WithSimd};
+use super::{Mask, PaletteDualQuat, PaletteMatrix, Precision, Simd, Vector, WithSimd};
 use core::arch::x86_64::*;
 use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -167,6 +167,8 @@ impl Vector for F32x16 {
     }
 }
 
+mod skin;
+
 impl Simd for Avx512 {
     const LANES: usize = 16;
     type V = F32x16;
@@ -223,6 +225,19 @@ impl Simd for Avx512 {
             let i = _mm512_min_epu32(i, _mm512_set1_epi32(last as i32));
             F32x16(_mm512_i32gather_ps::<4>(i, base.as_ptr().cast()))
         })
+    }
+    #[inline(always)]
+    fn blend_matrices<P: Precision, const K: usize>(
+        self,
+        palette: &[PaletteMatrix],
+        joints: &[&[u16]; K],
+        weights: &[&[f32]; K],
+    ) -> [F32x16; 12] {
+        skin::blend_matrices::<P, K>(self, palette, joints, weights)
+    }
+    #[inline(always)]
+    fn gather_dual_quats(self, palette: &[PaletteDualQuat], joints: &[u16]) -> [F32x16; 8] {
+        skin::gather_dual_quats(self, palette, joints)
     }
     #[inline(always)]
     fn vectorize<W: WithSimd>(self, w: W) -> W::Output {

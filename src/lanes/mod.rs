@@ -19,6 +19,7 @@ pub(crate) mod aligned;
 pub(crate) mod math;
 mod precision;
 mod scalar;
+mod skin;
 
 #[cfg(target_arch = "x86_64")]
 mod avx2;
@@ -39,6 +40,7 @@ pub(crate) use avx512::Avx512;
 pub(crate) use neon::Neon;
 pub(crate) use precision::{Exact, Fast, Precision};
 pub(crate) use scalar::Scalar;
+pub use skin::{PaletteDualQuat, PaletteMatrix};
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
 pub(crate) use simd128::Simd128;
 #[cfg(target_arch = "x86_64")]
@@ -155,6 +157,36 @@ pub(crate) trait Simd: Copy {
             }
         }
         self.load(&buf)
+    }
+
+    /// Linear blend of skinning matrices for the `LANES` vertices of one chunk: lane `l`
+    /// gets `Σₖ weights[k][l] · palette[joints[k][l]]` for the 12 used entries of the
+    /// records (column-major linear part, then translation), in SoA form.
+    ///
+    /// Operation order, the same on every backend: `acc = w₀·M₀`, then for each further slot
+    /// `acc = P::mul_add(w_k, M_k, acc)` (so `w_k·M_k + acc`, unfused in [`Exact`]).
+    ///
+    /// Slices may be shorter than `LANES` (the last chunk): lanes without a joint index read
+    /// joint 0, lanes without a weight get weight 0. Joint indices past the end are clamped
+    /// to the last record, so no read is ever out of bounds (callers validate indices
+    /// beforehand); an empty palette gives zeros.
+    #[inline(always)]
+    fn blend_matrices<P: Precision, const K: usize>(
+        self,
+        palette: &[PaletteMatrix],
+        joints: &[&[u16]; K],
+        weights: &[&[f32]; K],
+    ) -> [Self::V; 12] {
+        skin::blend_matrices_lanewise::<Self, P, K>(self, palette, joints, weights)
+    }
+
+    /// The dual-quaternion records `palette[joints[l]]` of one chunk's `LANES` vertices,
+    /// transposed into SoA form (`[rx, ry, rz, rw, dx, dy, dz, dw]`). Lanes without an index
+    /// read record 0; indices past the end are clamped to the last record; an empty palette
+    /// gives zeros.
+    #[inline(always)]
+    fn gather_dual_quats(self, palette: &[PaletteDualQuat], joints: &[u16]) -> [Self::V; 8] {
+        skin::gather_dual_quats_lanewise(self, palette, joints)
     }
 
     /// Loads up to `LANES` values, padding with zeros (the last, partial chunk).

@@ -7,6 +7,14 @@
 
 mod hierarchy;
 mod local_to_model;
+mod palette;
+mod skinning_dqs;
+mod skinning_lbs;
+mod skinning_streams;
 
 pub use hierarchy::{MAX_JOINTS, NO_PARENT, Skeleton};
 pub use local_to_model::{CrowdLocalToModelJob, LocalToModelJob};
+pub use palette::{PaletteDualQuat, PaletteMatrix, SkinningPaletteJob};
+pub use skinning_dqs::{DqsJob, DualQuatPaletteJob};
+pub use skinning_lbs::LbsJob;
+pub use skinning_streams::{Strided, StridedMut, Vec3Stream, Vec3StreamMut};

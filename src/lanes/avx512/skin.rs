@@ -1,0 +1,175 @@
+//! AVX-512 forms of the skinning primitives: whole-record loads, the blend in registers, and
+//! a transpose into lanes.
+//!
+//! The partial last chunk goes through exactly the same code on zero-padded copies of its
+//! indices and weights, so a vertex's result never depends on its position in the batch.
+
+use super::{Avx512, F32x16};
+use crate::lanes::{PaletteDualQuat, PaletteMatrix, Precision, Simd};
+use core::arch::x86_64::*;
+
+// SAFETY (every block in this file): these functions are only reached through an `Avx512`
+// token, which exists only when AVX-512F was detected (AVX2, AVX and SSE are implied by it);
+// every pointer is checked as stated at its use.
+macro_rules! avx512 {
+    ($e:expr) => {
+        unsafe { $e }
+    };
+}
+
+const ZERO_WEIGHTS: [f32; 16] = [0.0; 16];
+
+/// [`Simd::blend_matrices`] with each vertex's blend done on whole 16-float records (one
+/// broadcast weight times one record per slot), then the 16 blended records transposed.
+#[inline(always)]
+pub(super) fn blend_matrices<P: Precision, const K: usize>(
+    s: Avx512,
+    palette: &[PaletteMatrix],
+    joints: &[&[u16]; K],
+    weights: &[&[f32]; K],
+) -> [F32x16; 12] {
+    let Some(last) = palette.len().checked_sub(1) else {
+        return [s.splat(0.0); 12];
+    };
+    // Indices are u16, so clamping to 65 535 as well changes nothing.
+    let last = last.min(usize::from(u16::MAX)) as i32;
+    // Per slot: the byte offsets of the lanes' records, clamped in vector registers; and
+    // the weights, read in place for a full chunk or from a zero-padded copy for the last,
+    // partial one (lanes without an index read joint 0 with weight 0).
+    let mut offsets = [[0u32; 16]; K];
+    let mut staged_w = [[0.0f32; 16]; K];
+    let mut wref: [&[f32; 16]; K] = [&ZERO_WEIGHTS; K];
+    for (((off, sw), wr), (j, w)) in
+        offsets.iter_mut().zip(staged_w.iter_mut()).zip(wref.iter_mut()).zip(joints.iter().zip(weights))
+    {
+        let mut staged_j = [0u16; 16];
+        let j = match j.first_chunk::<16>() {
+            Some(j) => j,
+            None => {
+                staged_j.iter_mut().zip(j.iter()).for_each(|(d, s)| *d = *s);
+                &staged_j
+            }
+        };
+        avx512!({
+            // `j` is 16 u16s (32 bytes) for the unaligned load; `off` has room for 16 u32s.
+            let i = _mm512_cvtepu16_epi32(_mm256_loadu_si256(j.as_ptr().cast()));
+            let i = _mm512_min_epu32(i, _mm512_set1_epi32(last));
+            _mm512_storeu_si512(off.as_mut_ptr().cast(), _mm512_slli_epi32::<6>(i));
+        });
+        *wr = match w.first_chunk::<16>() {
+            Some(w) => w,
+            None => {
+                sw.iter_mut().zip(w.iter()).for_each(|(d, s)| *d = *s);
+                sw
+            }
+        };
+    }
+    let base = palette.as_ptr().cast::<u8>();
+    let mut acc = [avx512!(_mm512_setzero_ps()); 16];
+    for (v, a) in acc.iter_mut().enumerate() {
+        let mut sum = s.splat(0.0);
+        for k in 0..K {
+            // The offset is `64·j` with `j <= last < palette.len()`, and a `PaletteMatrix` is
+            // 64 bytes on a 64-byte boundary, so the aligned load reads exactly record `j`.
+            let m = F32x16(avx512!(_mm512_load_ps(base.add(offsets[k][v] as usize).cast::<f32>())));
+            let w = s.splat(wref[k][v]);
+            sum = if k == 0 { w * m } else { P::mul_add(w, m, sum) };
+        }
+        *a = sum.0;
+    }
+    transpose_16x12(acc)
+}
+
+/// Rows `a[v]` (vertex `v`, entries `0..16`) to columns: entry `c` of every vertex in lane
+/// order, for `c < 12`. In-lane 4×4 transposes per group of four vertices, then 128-bit
+/// block shuffles across groups: 16 + 16 + 28 shuffles.
+#[inline(always)]
+fn transpose_16x12(a: [__m512; 16]) -> [F32x16; 12] {
+    avx512!({
+        let z = _mm512_setzero_ps();
+        // q[g][c], 128-bit block L: entry 4L + c of vertices 4g..4g+4.
+        let mut q = [[z; 4]; 4];
+        for (g, q) in q.iter_mut().enumerate() {
+            let (r0, r1, r2, r3) = (a[4 * g], a[4 * g + 1], a[4 * g + 2], a[4 * g + 3]);
+            let t0 = _mm512_unpacklo_ps(r0, r1);
+            let t1 = _mm512_unpackhi_ps(r0, r1);
+            let t2 = _mm512_unpacklo_ps(r2, r3);
+            let t3 = _mm512_unpackhi_ps(r2, r3);
+            q[0] = _mm512_shuffle_ps::<0x44>(t0, t2);
+            q[1] = _mm512_shuffle_ps::<0xEE>(t0, t2);
+            q[2] = _mm512_shuffle_ps::<0x44>(t1, t3);
+            q[3] = _mm512_shuffle_ps::<0xEE>(t1, t3);
+        }
+        let mut out = [F32x16(z); 12];
+        for c in 0..4 {
+            // Blocks 0 and 1 of groups 0, 1 and of groups 2, 3; then block 2.
+            let x01 = _mm512_shuffle_f32x4::<0x44>(q[0][c], q[1][c]);
+            let x23 = _mm512_shuffle_f32x4::<0x44>(q[2][c], q[3][c]);
+            let y01 = _mm512_shuffle_f32x4::<0xAA>(q[0][c], q[1][c]);
+            let y23 = _mm512_shuffle_f32x4::<0xAA>(q[2][c], q[3][c]);
+            out[c] = F32x16(_mm512_shuffle_f32x4::<0x88>(x01, x23));
+            out[4 + c] = F32x16(_mm512_shuffle_f32x4::<0xDD>(x01, x23));
+            out[8 + c] = F32x16(_mm512_shuffle_f32x4::<0x88>(y01, y23));
+        }
+        out
+    })
+}
+
+/// [`Simd::gather_dual_quats`]: two 8-float records per register (vertices `v` and `v + 4`
+/// in each group of eight), then a 16×8 transpose in 24 shuffles.
+#[inline(always)]
+pub(super) fn gather_dual_quats(s: Avx512, palette: &[PaletteDualQuat], joints: &[u16]) -> [F32x16; 8] {
+    let Some(last) = palette.len().checked_sub(1) else {
+        return [s.splat(0.0); 8];
+    };
+    let last = last.min(usize::from(u16::MAX)) as i32;
+    let mut staged = [0u16; 16];
+    let j = match joints.first_chunk::<16>() {
+        Some(j) => j,
+        None => {
+            staged.iter_mut().zip(joints).for_each(|(d, s)| *d = *s);
+            &staged
+        }
+    };
+    let mut off = [0u32; 16];
+    let base = palette.as_ptr().cast::<u8>();
+    avx512!({
+        // `j` is 16 u16s (32 bytes) for the unaligned load; `off` has room for 16 u32s.
+        let i = _mm512_cvtepu16_epi32(_mm256_loadu_si256(j.as_ptr().cast()));
+        let i = _mm512_min_epu32(i, _mm512_set1_epi32(last));
+        _mm512_storeu_si512(off.as_mut_ptr().cast(), _mm512_slli_epi32::<5>(i));
+    });
+    avx512!({
+        let z = _mm512_setzero_ps();
+        let mut r = [z; 8];
+        for (i, r) in r.iter_mut().enumerate() {
+            let lo = if i < 4 { i } else { i + 4 };
+            // Each offset is `32·j` with `j <= last < palette.len()`, and a `PaletteDualQuat`
+            // is 32 bytes on a 32-byte boundary, so each aligned load reads one record.
+            let a = _mm256_load_ps(base.add(off[lo] as usize).cast::<f32>());
+            let b = _mm256_load_ps(base.add(off[lo + 4] as usize).cast::<f32>());
+            let ab = _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(_mm256_castps_pd(a)), _mm256_castps_pd(b));
+            *r = _mm512_castpd_ps(ab);
+        }
+        // q[h][c], block 0: entry c of vertices 8h..8h+4; block 1: entry c + 4 of those;
+        // blocks 2 and 3: the same for vertices 8h+4..8h+8.
+        let mut q = [[z; 4]; 2];
+        for (h, q) in q.iter_mut().enumerate() {
+            let (r0, r1, r2, r3) = (r[4 * h], r[4 * h + 1], r[4 * h + 2], r[4 * h + 3]);
+            let t0 = _mm512_unpacklo_ps(r0, r1);
+            let t1 = _mm512_unpackhi_ps(r0, r1);
+            let t2 = _mm512_unpacklo_ps(r2, r3);
+            let t3 = _mm512_unpackhi_ps(r2, r3);
+            q[0] = _mm512_shuffle_ps::<0x44>(t0, t2);
+            q[1] = _mm512_shuffle_ps::<0xEE>(t0, t2);
+            q[2] = _mm512_shuffle_ps::<0x44>(t1, t3);
+            q[3] = _mm512_shuffle_ps::<0xEE>(t1, t3);
+        }
+        let mut out = [F32x16(z); 8];
+        for c in 0..4 {
+            out[c] = F32x16(_mm512_shuffle_f32x4::<0x88>(q[0][c], q[1][c]));
+            out[4 + c] = F32x16(_mm512_shuffle_f32x4::<0xDD>(q[0][c], q[1][c]));
+        }
+        out
+    })
+}

@@ -1,0 +1,117 @@
+//! Skinning palette records and the lane-by-lane forms of the skinning primitives
+//! ([`Simd::blend_matrices`], [`Simd::gather_dual_quats`]); backends override them where a
+//! register transpose pays (AVX-512).
+//!
+//! Skinning reads a few palette entries per vertex, chosen by joint index, so it cannot use
+//! plain SoA loads. Each palette entry is one aligned AoS record instead: a whole cache line
+//! for a matrix, half of one for a dual quaternion. A wide backend loads a vertex's records
+//! with whole-vector loads, blends them in registers and transposes the result into lanes.
+
+use super::{MAX_LANES, Precision, Simd};
+use core::mem::MaybeUninit;
+
+/// One skinning-palette matrix: a 3×4 affine transform `[A | t]` in one 64-byte aligned
+/// record of 16 floats (one cache line, one AVX-512 vector).
+///
+/// Entries `0..12` are column-major like [`Affines`](crate::Affines): the three columns of
+/// the linear part `A` (`m00 m10 m20`, `m01 m11 m21`, `m02 m12 m22`), then the translation
+/// `tx ty tz`. Entries `12..16` are spare: the jobs of this crate write them as zero and
+/// never read them into a result.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(64))]
+pub struct PaletteMatrix(pub [f32; 16]);
+
+/// One dual-quaternion skinning-palette entry `real + ε dual` in one 32-byte aligned record
+/// of 8 floats: the real part `[x, y, z, w]` (the rotation), then the dual part
+/// `[x, y, z, w]` (`½·(0, t)·real` for a translation `t`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(32))]
+pub struct PaletteDualQuat(pub [f32; 8]);
+
+const _: () = assert!(size_of::<PaletteMatrix>() == 64 && align_of::<PaletteMatrix>() == 64);
+const _: () = assert!(size_of::<PaletteDualQuat>() == 32 && align_of::<PaletteDualQuat>() == 32);
+
+/// `LANES` lane values per component, written lane by lane, then loaded as vectors. The
+/// buffer is not zero-initialised (768 bytes per chunk would cost more than the blend on
+/// narrow backends); only written lanes are ever read.
+struct Lanes<const C: usize> {
+    buf: [[MaybeUninit<f32>; MAX_LANES]; C],
+}
+
+impl<const C: usize> Lanes<C> {
+    #[inline(always)]
+    fn new() -> Self {
+        Lanes { buf: [[MaybeUninit::uninit(); MAX_LANES]; C] }
+    }
+    /// Writes lane `l` of every component (`l < MAX_LANES` is the caller's loop bound).
+    #[inline(always)]
+    fn set(&mut self, l: usize, v: &[f32; C]) {
+        for (b, x) in self.buf.iter_mut().zip(v) {
+            if let Some(b) = b.get_mut(l) {
+                b.write(*x);
+            }
+        }
+    }
+    /// The vectors, once lanes `0..S::LANES` have all been [`set`](Self::set).
+    #[inline(always)]
+    fn load<S: Simd>(&self, s: S) -> [S::V; C] {
+        let mut out = [s.splat(0.0); C];
+        let lanes = S::LANES.min(MAX_LANES);
+        for (o, b) in out.iter_mut().zip(&self.buf) {
+            // SAFETY: the callers set lanes `0..S::LANES` of every component before loading
+            // (each loops `l` over exactly that range), so the first `lanes` values are
+            // initialised; `MaybeUninit<f32>` has the layout of `f32`.
+            let b = unsafe { core::slice::from_raw_parts(b.as_ptr().cast::<f32>(), lanes) };
+            *o = s.load(b);
+        }
+        out
+    }
+}
+
+/// The lane-by-lane form of [`Simd::blend_matrices`]: each lane's blend in scalar `f32` in
+/// slot order (`acc = w₀·M₀`, then `acc = P::mul_add(w_k, M_k, acc)`), the same operations
+/// as a vector backend does per lane, so the same bits in [`Exact`](super::Exact).
+#[inline(always)]
+pub(super) fn blend_matrices_lanewise<S: Simd, P: Precision, const K: usize>(
+    s: S,
+    palette: &[PaletteMatrix],
+    joints: &[&[u16]; K],
+    weights: &[&[f32]; K],
+) -> [S::V; 12] {
+    let Some(last) = palette.len().checked_sub(1) else {
+        return [s.splat(0.0); 12];
+    };
+    let mut out = Lanes::<12>::new();
+    for l in 0..S::LANES.min(MAX_LANES) {
+        let mut acc = [0.0f32; 12];
+        for (k, (idx, w)) in joints.iter().zip(weights).enumerate() {
+            // Lanes without an index read joint 0, lanes without a weight get weight 0.
+            let j = idx.get(l).map_or(0, |j| usize::from(*j).min(last));
+            let w = w.get(l).copied().unwrap_or(0.0);
+            let r = palette.get(j).map_or(&[0.0; 16], |r| &r.0);
+            for (a, m) in acc.iter_mut().zip(r) {
+                *a = if k == 0 { w * *m } else { P::mul_add(w, *m, *a) };
+            }
+        }
+        out.set(l, &acc);
+    }
+    out.load(s)
+}
+
+/// The lane-by-lane form of [`Simd::gather_dual_quats`].
+#[inline(always)]
+pub(super) fn gather_dual_quats_lanewise<S: Simd>(
+    s: S,
+    palette: &[PaletteDualQuat],
+    joints: &[u16],
+) -> [S::V; 8] {
+    let Some(last) = palette.len().checked_sub(1) else {
+        return [s.splat(0.0); 8];
+    };
+    let mut out = Lanes::<8>::new();
+    for l in 0..S::LANES.min(MAX_LANES) {
+        let j = joints.get(l).map_or(0, |j| usize::from(*j).min(last));
+        out.set(l, palette.get(j).map_or(&[0.0; 8], |r| &r.0));
+    }
+    out.load(s)
+}
