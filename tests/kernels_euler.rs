@@ -99,20 +99,42 @@ fn from_mat3(k: Kernels, order: EulerOrder, m: &Soa<9>) -> (Soa<3>, Vec<bool>) {
 // ---------------------------------------------------------------------------------------
 // Checking results
 
+/// The f64 reference results of Euler → quaternion and Euler → matrix for a batch.
+struct Forward {
+    q: Vec<Quat<f64>>,
+    m: Vec<Mat3<f64>>,
+}
+
+fn forward_oracle(order: EulerOrder, angles: &Soa<3>) -> Forward {
+    let a: Vec<[f64; 3]> = (0..angles.len()).map(|i| angles64(angles.row(i))).collect();
+    Forward {
+        q: a.iter().map(|a| r::euler_to_quat(order, *a)).collect(),
+        m: a.iter().map(|a| r::euler_to_mat3(order, *a)).collect(),
+    }
+}
+
 /// Largest component error of Euler → quaternion and Euler → matrix over the batch.
-fn forward_errors(k: Kernels, order: EulerOrder, angles: &Soa<3>) -> (f64, f64) {
+fn forward_errors_with(
+    k: Kernels,
+    order: EulerOrder,
+    angles: &Soa<3>,
+    want: &Forward,
+) -> (f64, f64) {
     let q = to_quat(k, order, angles);
     let m = to_mat3(k, order, angles);
     let (mut eq, mut em) = (0.0f64, 0.0f64);
     for i in 0..angles.len() {
-        let a = angles64(angles.row(i));
-        let dq = quat64(q.row(i)).max_abs_diff(r::euler_to_quat(order, a));
-        let dm = mat64(m.row(i)).max_abs_diff(&r::euler_to_mat3(order, a));
+        let dq = quat64(q.row(i)).max_abs_diff(want.q[i]);
+        let dm = mat64(m.row(i)).max_abs_diff(&want.m[i]);
         // NaN-safe maximum: a NaN error must fail the bound.
         eq = if dq.is_nan() { f64::NAN } else { eq.max(dq) };
         em = if dm.is_nan() { f64::NAN } else { em.max(dm) };
     }
     (eq, em)
+}
+
+fn forward_errors(k: Kernels, order: EulerOrder, angles: &Soa<3>) -> (f64, f64) {
+    forward_errors_with(k, order, angles, &forward_oracle(order, angles))
 }
 
 /// Measured maxima of an extraction over a batch.
@@ -126,6 +148,8 @@ struct Stats {
     rebuilt: f64,
     /// Rebuilt rotation error of the lanes flagged as locked.
     rebuilt_locked: f64,
+    /// Rebuilt rotation error of the lanes not flagged.
+    rebuilt_free: f64,
     /// Lanes in the band where the flag may differ from the reference's.
     band: usize,
     /// Lanes flagged.
@@ -139,6 +163,7 @@ impl Stats {
             angle_near: self.angle_near.max(o.angle_near),
             rebuilt: self.rebuilt.max(o.rebuilt),
             rebuilt_locked: self.rebuilt_locked.max(o.rebuilt_locked),
+            rebuilt_free: self.rebuilt_free.max(o.rebuilt_free),
             band: self.band + o.band,
             locked: self.locked + o.locked,
         }
@@ -204,6 +229,8 @@ fn check_extraction(
             s.locked += 1;
             s.rebuilt_locked = s.rebuilt_locked.max(rebuilt);
             assert_eq!(got[2], 0.0, "{}: third angle at lock", ctx());
+        } else {
+            s.rebuilt_free = s.rebuilt_free.max(rebuilt);
         }
         let err = (0..3).map(|k| ang_diff(g[k], w[k])).fold(0.0, f64::max);
         if dist_to_lock(order, w[1]) >= 0.1 {
@@ -217,21 +244,45 @@ fn check_extraction(
     s
 }
 
-/// Runs quaternion → Euler on `k` and checks it (inputs are judged as `q / |q|`).
-fn check_quat_to_euler(k: Kernels, order: EulerOrder, q: &Soa<4>) -> Stats {
-    let (out, flags) = from_quat(k, order, q);
+/// The input rotations (f64) and the reference angles of an extraction batch.
+struct Oracle {
+    rot: Vec<Mat3<f64>>,
+    want: Vec<EulerAngles<f64>>,
+}
+
+/// Quaternion inputs are judged as `q / |q|`.
+fn quat_oracle(order: EulerOrder, q: &Soa<4>) -> Oracle {
     let unit: Vec<Quat<f64>> = (0..q.len()).map(|i| quat64(q.row(i)).normalize()).collect();
-    let rot: Vec<Mat3<f64>> = unit.iter().map(|u| u.to_mat3()).collect();
-    let want: Vec<EulerAngles<f64>> = unit.iter().map(|u| r::quat_to_euler(order, *u)).collect();
-    check_extraction(order, &rot, &want, &out, &flags, &format!("quat_to_euler {k:?}"))
+    Oracle {
+        rot: unit.iter().map(|u| u.to_mat3()).collect(),
+        want: unit.iter().map(|u| r::quat_to_euler(order, *u)).collect(),
+    }
+}
+
+fn mat_oracle(order: EulerOrder, m: &Soa<9>) -> Oracle {
+    let rot: Vec<Mat3<f64>> = (0..m.len()).map(|i| mat64(m.row(i))).collect();
+    let want = rot.iter().map(|m| r::mat3_to_euler(order, m)).collect();
+    Oracle { rot, want }
+}
+
+fn check_quat_to_euler_with(k: Kernels, order: EulerOrder, q: &Soa<4>, o: &Oracle) -> Stats {
+    let (out, flags) = from_quat(k, order, q);
+    check_extraction(order, &o.rot, &o.want, &out, &flags, &format!("quat_to_euler {k:?}"))
+}
+
+fn check_mat3_to_euler_with(k: Kernels, order: EulerOrder, m: &Soa<9>, o: &Oracle) -> Stats {
+    let (out, flags) = from_mat3(k, order, m);
+    check_extraction(order, &o.rot, &o.want, &out, &flags, &format!("mat3_to_euler {k:?}"))
+}
+
+/// Runs quaternion → Euler on `k` and checks it.
+fn check_quat_to_euler(k: Kernels, order: EulerOrder, q: &Soa<4>) -> Stats {
+    check_quat_to_euler_with(k, order, q, &quat_oracle(order, q))
 }
 
 /// Runs matrix → Euler on `k` and checks it.
 fn check_mat3_to_euler(k: Kernels, order: EulerOrder, m: &Soa<9>) -> Stats {
-    let (out, flags) = from_mat3(k, order, m);
-    let rot: Vec<Mat3<f64>> = (0..m.len()).map(|i| mat64(m.row(i))).collect();
-    let want: Vec<EulerAngles<f64>> = rot.iter().map(|m| r::mat3_to_euler(order, m)).collect();
-    check_extraction(order, &rot, &want, &out, &flags, &format!("mat3_to_euler {k:?}"))
+    check_mat3_to_euler_with(k, order, m, &mat_oracle(order, m))
 }
 
 // ---------------------------------------------------------------------------------------
@@ -415,9 +466,10 @@ fn neighbourhood_of_gimbal_lock() {
             }
         }
         let (qs, ms) = (Soa::from_rows(&qs), Soa::from_rows(&ms));
+        let (oq, om) = (quat_oracle(order, &qs), mat_oracle(order, &ms));
         for k in every_backend_and_mode() {
-            stats[0] = stats[0].merge(check_quat_to_euler(k, order, &qs));
-            stats[1] = stats[1].merge(check_mat3_to_euler(k, order, &ms));
+            stats[0] = stats[0].merge(check_quat_to_euler_with(k, order, &qs, &oq));
+            stats[1] = stats[1].merge(check_mat3_to_euler_with(k, order, &ms, &om));
         }
     }
     eprintln!("near lock: quat_to_euler {:?}\nnear lock: mat3_to_euler {:?}", stats[0], stats[1]);
@@ -481,7 +533,7 @@ fn non_unit_quaternions_give_the_angles_of_the_normalised_one() {
     let mut rng = Rng(17);
     for order in EulerOrder::ALL {
         let q = random_quats(&mut rng, order, 300, 0.2);
-        for scale in [1e-6f32, 1e-3, 0.5, 3.0, 1e4] {
+        for scale in [1e-6f32, 1e-3, 0.5, 3.0, 1e4, 1e9] {
             let scaled = Soa { c: q.c.clone().map(|c| c.into_iter().map(|x| x * scale).collect()) };
             for k in every_backend_and_mode() {
                 check_quat_to_euler(k, order, &scaled);
@@ -642,19 +694,21 @@ fn accuracy_over_a_million_inputs() {
         // One input in ten near gimbal lock.
         let q = random_quats(&mut rng, order, PER_ORDER, 0.1);
         let m = random_mats(&mut rng, order, PER_ORDER, 0.1);
+        let (fa, fb) = (forward_oracle(order, &angles), forward_oracle(order, &big));
+        let (oq, om) = (quat_oracle(order, &q), mat_oracle(order, &m));
         for (i, &k) in kernels.iter().enumerate() {
-            let (eq, em) = forward_errors(k, order, &angles);
+            let (eq, em) = forward_errors_with(k, order, &angles, &fa);
             assert!(eq <= FORWARD_BOUND, "{k:?} {order}: euler_to_quat {eq:e}");
             assert!(em <= FORWARD_BOUND, "{k:?} {order}: euler_to_mat3 {em:e}");
             forward[i] = (forward[i].0.max(eq), forward[i].1.max(em));
-            let (eq, em) = forward_errors(k, order, &big);
+            let (eq, em) = forward_errors_with(k, order, &big, &fb);
             assert!(
                 eq <= FORWARD_BOUND_HUGE && em <= FORWARD_BOUND_HUGE,
                 "{k:?} {order}: {eq:e} {em:e}"
             );
             huge[i] = (huge[i].0.max(eq), huge[i].1.max(em));
-            quat_stats[i] = quat_stats[i].merge(check_quat_to_euler(k, order, &q));
-            mat_stats[i] = mat_stats[i].merge(check_mat3_to_euler(k, order, &m));
+            quat_stats[i] = quat_stats[i].merge(check_quat_to_euler_with(k, order, &q, &oq));
+            mat_stats[i] = mat_stats[i].merge(check_mat3_to_euler_with(k, order, &m, &om));
         }
     }
     for (i, k) in kernels.iter().enumerate() {
@@ -680,8 +734,9 @@ proptest! {
     ) {
         let rows: Vec<[f32; 3]> = rows.iter().map(|&(a, b, c)| [a as f32, b as f32, c as f32]).collect();
         let angles = Soa::from_rows(&rows);
+        let want = forward_oracle(order, &angles);
         for k in every_backend_and_mode() {
-            let (eq, em) = forward_errors(k, order, &angles);
+            let (eq, em) = forward_errors_with(k, order, &angles, &want);
             prop_assert!(eq <= FORWARD_BOUND, "{:?} {}: euler_to_quat {:e}", k, order, eq);
             prop_assert!(em <= FORWARD_BOUND, "{:?} {}: euler_to_mat3 {:e}", k, order, em);
         }
@@ -694,9 +749,10 @@ proptest! {
     ) {
         let q = Soa::from_rows(&qs.iter().map(|q| quat32(*q)).collect::<Vec<_>>());
         let m = Soa::from_rows(&qs.iter().map(|q| mat32(&q.to_mat3())).collect::<Vec<_>>());
+        let (oq, om) = (quat_oracle(order, &q), mat_oracle(order, &m));
         for k in every_backend_and_mode() {
-            check_quat_to_euler(k, order, &q);
-            check_mat3_to_euler(k, order, &m);
+            check_quat_to_euler_with(k, order, &q, &oq);
+            check_mat3_to_euler_with(k, order, &m, &om);
         }
     }
 
@@ -714,9 +770,10 @@ proptest! {
             .collect();
         let q = Soa::from_rows(&angles.iter().map(|a| quat32(r::euler_to_quat(order, *a))).collect::<Vec<_>>());
         let m = Soa::from_rows(&angles.iter().map(|a| mat32(&r::euler_to_mat3(order, *a))).collect::<Vec<_>>());
+        let (oq, om) = (quat_oracle(order, &q), mat_oracle(order, &m));
         for k in every_backend_and_mode() {
-            check_quat_to_euler(k, order, &q);
-            check_mat3_to_euler(k, order, &m);
+            check_quat_to_euler_with(k, order, &q, &oq);
+            check_mat3_to_euler_with(k, order, &m, &om);
         }
     }
 }

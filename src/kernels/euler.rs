@@ -24,8 +24,9 @@
 //!   to products exactly; only the components along `l` change sign when `e = −1` (and, for
 //!   Tait–Bryan, the third factor becomes `Rz(e·C)`).
 //!
-//! Monomorphising over the 12 sequences (const generics) would give the same speed for 6× the
-//! code and compile time; a runtime permutation of lane data would cost shuffles per element.
+//! Monomorphising over the 24 conventions (const generics) would give the same speed for 12
+//! times the code and compile time (per backend and mode); permuting lane data at run time
+//! would cost shuffles per element.
 //!
 //! # Extraction
 //!
@@ -40,10 +41,16 @@
 //! unit, and `q` and `−q` give bit-identical angles (all products are even in `q`).
 //!
 //! *From a matrix* ([`Kernels::mat3_to_euler`]): as in the reference, the middle angle from
-//! `atan2` of its sine and the root mean square of the four entries carrying its cosine; the
-//! first angle from its `atan2`; the third from the matrix with the first rotation undone
-//! (`Rx(A)ᵀ·m`, through `sin_cos(A)`), so that an error in the first (ill-conditioned near
-//! lock) is absorbed by the third and the rebuilt matrix stays accurate.
+//! `atan2` of its sine and the root mean square of the four entries carrying its cosine, the
+//! first angle from the `atan2` of its two entries `(y, x)`, and the third from the matrix with
+//! the first rotation undone (`Rx(A)ᵀ·m`). The undoing uses `(y, x)/|(y, x)|` rather than
+//! `sin_cos(A)`: the same direction, available without waiting for the `atan2` (the kernel's
+//! critical path shrinks by a `sin_cos`), and since it comes from the same two entries, their
+//! error (large relative to their size near lock) is absorbed by the third angle, so the
+//! rebuilt matrix stays accurate.
+//!
+//! The cost is dominated by the crate's polynomials: three `sin_cos` for Euler → quaternion
+//! and → matrix, three `atan2` for the extractions; the rest is a few dozen operations.
 //!
 //! Error bounds against the f64 reference (see the README's table and `tests/kernels_euler.rs`,
 //! both modes): Euler → quaternion and Euler → matrix ≤ 1e-6 absolute per component for
@@ -68,12 +75,19 @@ use core::f32::consts::{FRAC_PI_2, PI};
 /// rebuilt rotation by at most about `2·|cos b|` (max abs matrix entry), and that, with the
 /// other rounding errors, must stay below the 2e-6 bound; on the other side, `f32` inputs made
 /// at an exact lock angle (`b = ±π/2` or `0`, `π` rounded to `f32`, then through an `f32`
-/// quaternion or matrix) carry a residual `|cos b|` of up to about 2e-7, which this catches.
+/// quaternion or matrix) carry a residual `|cos b|` of up to about 2.1e-7 (measured over all
+/// 24 conventions), which this catches. Measured: the rebuilt rotation of flagged inputs is
+/// within 9.5e-7 of the input.
 ///
 /// The reference uses `16·ε` of its own float type (`3.6e-15` in `f64`), so on `f32` inputs
 /// with a residual between that and this threshold the flag legitimately differs from the
 /// reference's; the rebuilt rotation is within the bound either way.
 pub const GIMBAL_LOCK_TOLERANCE: f32 = 4.768_371_6e-7;
+
+/// `GIMBAL_LOCK_TOLERANCE²` (exact: a power of two).
+const TOL_SQ: f32 = GIMBAL_LOCK_TOLERANCE * GIMBAL_LOCK_TOLERANCE;
+/// `GIMBAL_LOCK_TOLERANCE² / 4` (exact).
+const TOL_SQ_QUARTER: f32 = TOL_SQ * 0.25;
 
 /// How a convention maps onto the relabelled product (see the module docs).
 #[derive(Clone, Copy, Debug)]
@@ -154,6 +168,15 @@ fn half_sin_cos<V: Vector>(x: V) -> (V, V) {
 fn half_open<V: Vector>(x: V) -> V {
     let pi = x.splat_like(PI);
     V::select(x.le(-pi), pi, x)
+}
+
+/// `(y, x) / |(y, x)|`, the sine and cosine of `atan2(y, x)` without waiting for it; `(0, 0)`
+/// for `(0, 0)`.
+#[inline(always)]
+fn unit<V: Vector, P: Precision>(y: V, x: V) -> (V, V) {
+    let d = y * y + x * x;
+    let r = P::rsqrt(V::select(d.eq(d.splat_like(0.0)), d.splat_like(1.0), d));
+    (y * r, x * r)
 }
 
 /// 0 where `x` is finite, NaN where it is NaN or infinite.
@@ -376,14 +399,17 @@ fn quat_to_angles<V: Vector, P: Precision, const PROPER: bool>(
     // Infinite or NaN exactly when a component is (or |q|² overflows, |q| > 1.8e19).
     let bad = nan_if_nonfinite(norm);
     // n·sin(mid) and n·cos(mid), n = |q|² (proper) or 2|q|² (Tait–Bryan).
+    let prod = ab2 * cd2;
     let sm = {
-        let r = (ab2 * cd2).sqrt();
+        let r = prod.sqrt();
         r + r
     };
     let cm = ab2 - cd2;
     let mid = atan2(sm, cm);
     let beta = if PROPER { mid } else { mid - c0(FRAC_PI_2) };
-    let locked = sm.le(c0(GIMBAL_LOCK_TOLERANCE) * norm) & bad.eq(bad);
+    // sin(mid) ≤ tol, i.e. sm ≤ tol·n, compared squared so that the outer angles' `atan2`
+    // need not wait for the square root.
+    let locked = prod.le(c0(TOL_SQ_QUARTER) * norm * norm) & bad.eq(bad);
     // At lock only A + C (mid ≈ 0) or A − C (mid ≈ π) is determined:
     // 2·arg(a + ib) resp. 2·arg(c + id), the arguments of (a + ib)² resp. (c + id)².
     let near_zero = cd2.lt(ab2);
@@ -470,14 +496,14 @@ fn mat3_to_angles<V: Vector, P: Precision, const PROPER: bool>(
         // | cβ       sβsγ             sβcγ           |
         // | sαsβ     cαcγ − sαcβsγ   −cαsγ − sαcβcγ  |
         // | −cαsβ    sαcγ + cαcβsγ   −sαsγ + cαcβcγ  |
-        let sb = ((p01 * p01 + p02 * p02 + p10 * p10 + p20 * p20) * half).sqrt();
-        let beta = atan2(sb, p00);
-        let locked = sb.le(c0(GIMBAL_LOCK_TOLERANCE)) & bad.eq(bad);
+        let sb2 = (p01 * p01 + p02 * p02 + p10 * p10 + p20 * p20) * half;
+        let beta = atan2(sb2.sqrt(), p00);
+        let locked = sb2.le(c0(TOL_SQ)) & bad.eq(bad);
         // At lock: intrinsic p = Rx(A)·Ry(B), column y is (0, cα, sα); extrinsic A = 0.
         let ay = V::select(locked, V::select(u.intrinsic, p21, zero), p10);
         let ax = V::select(locked, V::select(u.intrinsic, p11, one), -p20);
         let alpha = atan2(ay, ax);
-        let (sa, ca) = sin_cos(alpha);
+        let (sa, ca) = unit::<V, P>(ay, ax);
         // Row y of Rx(A)ᵀ·p = Ry(B)·Rx(C) is (0, cγ, −sγ).
         let n11 = P::mul_add(ca, p11, sa * p21);
         let n12 = P::mul_add(ca, p12, sa * p22);
@@ -489,13 +515,13 @@ fn mat3_to_angles<V: Vector, P: Precision, const PROPER: bool>(
         // | cβcγ            −cβsγ            sβ   |
         // | cαsγ + sαsβcγ    cαcγ − sαsβsγ  −sαcβ |
         // | sαsγ − cαsβcγ    sαcγ + cαsβsγ   cαcβ |
-        let cb = ((p00 * p00 + p01 * p01 + p12 * p12 + p22 * p22) * half).sqrt();
-        let beta = atan2(p02, cb);
-        let locked = cb.le(c0(GIMBAL_LOCK_TOLERANCE)) & bad.eq(bad);
+        let cb2 = (p00 * p00 + p01 * p01 + p12 * p12 + p22 * p22) * half;
+        let beta = atan2(p02, cb2.sqrt());
+        let locked = cb2.le(c0(TOL_SQ)) & bad.eq(bad);
         let ay = V::select(locked, V::select(u.intrinsic, p21, zero), -p12);
         let ax = V::select(locked, V::select(u.intrinsic, p11, one), p22);
         let alpha = atan2(ay, ax);
-        let (sa, ca) = sin_cos(alpha);
+        let (sa, ca) = unit::<V, P>(ay, ax);
         // Row y of Rx(A)ᵀ·p = Ry(B)·Rz(eC) is (s(eγ), c(eγ), 0).
         let n10 = P::mul_add(ca, p10, sa * p20);
         let n11 = P::mul_add(ca, p11, sa * p21);
@@ -597,9 +623,9 @@ impl Kernels {
     /// (`|cos b|` resp. `|sin b|` at most [`GIMBAL_LOCK_TOLERANCE`]) `c = 0` and `a` carries
     /// the whole rotation.
     ///
-    /// The formulas are homogeneous: a non-unit `q` gives the angles of `q / |q|` (while
-    /// `|q|⁴` stays within the `f32` range, about `1e-9 < |q| < 1e9`); `q` and `−q` give the
-    /// same bits. The zero quaternion gives `(0, b₀, 0)` with `b₀` the lock angle `−π/2`
+    /// The formulas are homogeneous: a non-unit `q` gives the angles of `q / |q|` (for
+    /// `1e-6 ≤ |q| ≤ 1e9`, where the fourth powers they use neither underflow nor overflow);
+    /// `q` and `−q` give the same bits. The zero quaternion gives `(0, b₀, 0)` with `b₀` the lock angle `−π/2`
     /// resp. `0`, flagged. Any NaN or infinite component gives NaN angles and no flag.
     ///
     /// Error against the f64 reference (on `q / |q|`), both modes: ≤ 2e-6 rad per angle
@@ -631,8 +657,8 @@ impl Kernels {
     /// carrying `|cos b|` resp. `|sin b|` against [`GIMBAL_LOCK_TOLERANCE`]).
     ///
     /// `m` should be a rotation matrix (rounding errors are fine); the entries of other
-    /// matrices are read as if they were one. Any NaN or infinite entry gives NaN angles and
-    /// no flag.
+    /// matrices are read as if they were one. Any NaN or infinite entry (or entries so large
+    /// that their sum overflows, above about 3e37) gives NaN angles and no flag.
     ///
     /// Error against the f64 reference on the same entries, both modes: ≤ 2e-6 rad per angle
     /// while `b` is at least 0.1 rad from lock; everywhere, the matrix rebuilt from the
