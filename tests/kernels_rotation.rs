@@ -444,9 +444,20 @@ fn rotate_agrees_with_the_matrix_and_undoes_itself() {
     let mut rng = Rng(108);
     let q = random_quats(&mut rng, 4096, (1.0, 1.0));
     let v = random_vecs(&mut rng, 4096, 1.0);
+    let conj = Soa::from_rows(
+        &(0..q.len())
+            .map(|i| {
+                let [x, y, z, w] = q.row(i);
+                [-x, -y, -z, w]
+            })
+            .collect::<Vec<_>>(),
+    );
     for k in every_backend_and_mode() {
         let (r, m) = (rotate(k, &q, &v), to_mat3(k, &q));
         let back = inverse_rotate(k, &q, &r);
+        // The inverse rotation is exactly the rotation by the conjugate.
+        let by_conj = rotate(k, &conj, &r);
+        assert_eq!(back, by_conj, "{}", all_modes_note(k));
         for i in 0..q.len() {
             let mv = mat64(m.row(i)).mul_vec3(vec64(v.row(i)));
             assert!(diff(&r.row(i), &mv.to_array()) < 1e-6, "{}", all_modes_note(k));

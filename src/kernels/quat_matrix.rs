@@ -162,8 +162,10 @@ impl Kernels {
     /// taken from the diagonal is positive.
     ///
     /// The result is normalised, so a slightly non-orthogonal matrix `R + E` gives a unit
-    /// quaternion within `O(‖E‖)` of `R`'s — the reference's `from_mat3` exactly, up to
-    /// rounding — not the nearest rotation's; orthonormalise first if that matters. NaN
+    /// quaternion within `O(‖E‖)` of `R`'s — the reference's `from_mat3` up to rounding,
+    /// except where two of `tr R`, `m00`, `m11`, `m22` are within rounding of each other and
+    /// f32 may pick the other candidate (also within `O(‖E‖)`) — not the nearest rotation's;
+    /// orthonormalise first if that matters. NaN
     /// entries give NaN; entries beyond about 1e18 in magnitude overflow the normalisation
     /// and give zero or NaN components.
     ///

@@ -55,7 +55,9 @@ impl<const INVERSE: bool> Kernel for Rotate<'_, INVERSE> {
             self.out.c,
             #[inline(always)]
             |[x, y, z, w, vx, vy, vz]| {
-                let q = if INVERSE { [-x, -y, -z, w] } else { [x, y, z, w] };
+                // The inverse uses −q* = (u, −w), the same rotation as q*: one negation instead
+                // of three, and exactly the result of rotating by q* (up to the sign of zero).
+                let q = if INVERSE { [x, y, z, -w] } else { [x, y, z, w] };
                 rotate::<S::V, P>(q, [vx, vy, vz])
             },
         );
