@@ -826,3 +826,35 @@ proptest! {
 fn the_deterministic_mode_is_the_default() {
     assert_eq!(Kernels::new().precision(), Mode::Deterministic);
 }
+
+#[test]
+fn glam_agrees() {
+    // glam 0.34 (f64) as an independent third opinion on the conventions.
+    use glam::{DMat3, DQuat, DVec3};
+    let mut rng = Rng(113);
+    let n = 4096;
+    let q = random_quats(&mut rng, n, (1.0, 1.0));
+    let v = random_vecs(&mut rng, n, 1.0);
+    let angles: Vec<f32> = (0..n).map(|_| rng.uniform(-10.0, 10.0) as f32).collect();
+    for k in every_backend_and_mode() {
+        let note = all_modes_note(k);
+        let (r, inv, m) = (rotate(k, &q, &v), inverse_rotate(k, &q, &v), to_mat3(k, &q));
+        let back = from_mat3(k, &m);
+        let [rx, ry, rz] = axis_rotations(k, &angles);
+        for i in 0..n {
+            let [x, y, z, w] = q.row(i).map(f64::from);
+            let gq = DQuat::from_xyzw(x, y, z, w);
+            let gv = DVec3::from_array(v.row(i).map(f64::from));
+            assert!(diff(&r.row(i), &gq.mul_vec3(gv).to_array()) < 1e-6, "{note}");
+            assert!(diff(&inv.row(i), &gq.inverse().mul_vec3(gv).to_array()) < 1e-6, "{note}");
+            assert!(diff(&m.row(i), &DMat3::from_quat(gq).to_cols_array()) < 1e-6, "{note}");
+            let gb = DQuat::from_mat3(&DMat3::from_cols_array(&m.row(i).map(f64::from)));
+            let gb = Quat::new(gb.w, gb.x, gb.y, gb.z);
+            assert!(diff_up_to_sign(back.row(i), gb) < 1e-6, "{note}");
+            let a = f64::from(angles[i]);
+            assert!(diff(&rx.row(i), &DMat3::from_rotation_x(a).to_cols_array()) < 2e-7, "{note}");
+            assert!(diff(&ry.row(i), &DMat3::from_rotation_y(a).to_cols_array()) < 2e-7, "{note}");
+            assert!(diff(&rz.row(i), &DMat3::from_rotation_z(a).to_cols_array()) < 2e-7, "{note}");
+        }
+    }
+}

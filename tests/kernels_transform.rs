@@ -546,3 +546,66 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn glam_agrees() {
+    // glam 0.34 (f64) as an independent third opinion on the conventions, with the same
+    // relative bounds as against the reference.
+    use glam::{DAffine3, DMat3, DMat4, DQuat, DVec2, DVec3};
+    let mut rng = Rng(208);
+    let n = 4096;
+    let t = uniform_rows::<3>(&mut rng, n, 10.0);
+    let r = unit_quats(&mut rng, n);
+    let s = uniform_rows::<3>(&mut rng, n, 10.0);
+    let a = uniform_rows::<12>(&mut rng, n, 10.0);
+    let m4 = mat4s(&mut rng, n);
+    let m3 = uniform_rows::<9>(&mut rng, n, 10.0);
+    let p2 = uniform_rows::<2>(&mut rng, n, 10.0);
+    let d3 = |r: [f32; 3]| DVec3::from_array(r.map(f64::from));
+    for k in every_backend_and_mode() {
+        let nk = note(k);
+        let affine = trs(k, &t, &r, &s);
+        let [pts, _] = affine_apply(k, &a, &t);
+        let [proj, _] = mat4_apply(k, &m4, &t);
+        let [pts2, _] = apply_2d(k, &m3, &p2);
+        for i in 0..n {
+            let [x, y, z, w] = r.row(i).map(f64::from);
+            let g = DAffine3::from_scale_rotation_translation(
+                d3(s.row(i)),
+                DQuat::from_xyzw(x, y, z, w),
+                d3(t.row(i)),
+            )
+            .to_cols_array();
+            let smax = s.row(i).iter().fold(0.0f64, |m, c| m.max(f64::from(c.abs())));
+            for (j, (got, want)) in affine.row(i).iter().zip(&g).enumerate() {
+                assert!(err(*got, *want) <= 1e-6 * smax.max(1.0), "{nk}: trs entry {j}");
+            }
+            let p = d3(t.row(i));
+            let ga = DAffine3::from_cols_array(&a.row(i).map(f64::from));
+            let want = ga.transform_point3(p).to_array();
+            let ref_m = affine64(a.row(i));
+            for c in 0..3 {
+                let sc = row_scale(&ref_m.m, c, [p.x, p.y, p.z, 1.0]);
+                assert!(err(pts.c[c][i], want[c]) <= 1e-6 * sc, "{nk}: point {c}");
+            }
+            let gm = DMat4::from_cols_array(&m4.row(i).map(f64::from));
+            let want = gm.project_point3(p).to_array();
+            let ref_m = mat4_64(m4.row(i));
+            let h = [p.x, p.y, p.z, 1.0];
+            let wp = ref_m.mul_array(h)[3];
+            for c in 0..3 {
+                let sc = (row_scale(&ref_m.m, c, h) + want[c].abs() * row_scale(&ref_m.m, 3, h))
+                    / wp.abs();
+                assert!(err(proj.c[c][i], want[c]) <= 1e-6 * sc, "{nk}: projected {c}");
+            }
+            let g3 = DMat3::from_cols_array(&m3.row(i).map(f64::from));
+            let q = DVec2::new(f64::from(p2.c[0][i]), f64::from(p2.c[1][i]));
+            let want = g3.transform_point2(q).to_array();
+            let ref_m = mat3_64(m3.row(i));
+            for c in 0..2 {
+                let sc = row_scale(&ref_m.m, c, [q.x, q.y, 1.0]);
+                assert!(err(pts2.c[c][i], want[c]) <= 1e-6 * sc, "{nk}: 2d point {c}");
+            }
+        }
+    }
+}
