@@ -27,7 +27,9 @@ fn glam_quats(rows: &[[f32; 4]]) -> Vec<glam::Quat> {
 fn uv_rotors(rows: &[[f32; 4]]) -> Vec<Rotor3x8> {
     rows.chunks_exact(8)
         .map(|c| {
-            let lane = |f: fn(&[f32; 4]) -> f32| f32x8::from(core::array::from_fn::<f32, 8, _>(|i| f(&c[i])));
+            let lane = |f: fn(&[f32; 4]) -> f32| {
+                f32x8::from(core::array::from_fn::<f32, 8, _>(|i| f(&c[i])))
+            };
             Rotor3x8::new(
                 lane(|q| q[3]),
                 ultraviolet::Bivec3x8::new(lane(|q| q[2]), lane(|q| -q[1]), lane(|q| q[0])),
@@ -44,7 +46,9 @@ fn quat_mul(c: &mut Criterion) {
         let (ra, rb) = (rng.unit_quats(n), rng.unit_quats(n));
         let (a, b) = (QuatBuf::from_rows(&ra), QuatBuf::from_rows(&rb));
         let mut out = QuatBuf::zeros(n);
-        bench_variants(&mut g, n, &vars, |k| k.quat_mul(a.view(), b.view(), out.view_mut()).unwrap());
+        bench_variants(&mut g, n, &vars, |k| {
+            k.quat_mul(a.view(), b.view(), out.view_mut()).unwrap()
+        });
         let (qa, qb) = (ref_quats(&ra), ref_quats(&rb));
         let mut qo = vec![Quat::identity(); n];
         g.bench_function(BenchmarkId::new("reference", n), |bch| {

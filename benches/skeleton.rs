@@ -99,7 +99,8 @@ fn crowd_local_to_model(c: &mut Criterion) {
                 })
             });
         }
-        let gl: Vec<_> = (0..characters).map(|c| glam_locals(&clip.keys[c % clip.keys.len()])).collect();
+        let gl: Vec<_> =
+            (0..characters).map(|c| glam_locals(&clip.keys[c % clip.keys.len()])).collect();
         let mut gm = vec![glam::Affine3A::IDENTITY; 64 * characters];
         g.bench_function(BenchmarkId::new("glam", characters), |b| {
             b.iter(|| {

@@ -96,7 +96,16 @@ fn scene(a: &Args) -> Scene {
         (0..n).map(|c| (c as f32 * 0.071) % 0.8).collect(),
     ];
     let weights = (0..n).map(|c| (c % 11) as f32 / 10.0).collect();
-    Scene { skeleton, clips, inverse_binds, mesh, times, weights, characters: n, skinned: a.skinned }
+    Scene {
+        skeleton,
+        clips,
+        inverse_binds,
+        mesh,
+        times,
+        weights,
+        characters: n,
+        skinned: a.skinned,
+    }
 }
 
 /// Joint `j` of character `c` in the crowd's joint-major layout.
@@ -138,21 +147,30 @@ fn run_frame(s: &Scene, k: Kernels) -> Frame {
 
     let sk = Skeleton::new(&s.skeleton.parents).expect("procedural skeleton");
     let mut models = AffineBuf::zeros(len);
-    CrowdLocalToModelJob { skeleton: &sk, characters: n, locals: blended.view(), models: models.view_mut() }
-        .run_with(k)
-        .expect("local to model");
+    CrowdLocalToModelJob {
+        skeleton: &sk,
+        characters: n,
+        locals: blended.view(),
+        models: models.view_mut(),
+    }
+    .run_with(k)
+    .expect("local to model");
     lap(2, &mut clock);
 
     let ib_rows: Vec<[f32; 12]> = (0..len).map(|e| s.inverse_binds[e / n]).collect();
     let inverse_binds = AffineBuf::from_rows(&ib_rows);
     let mut palette = vec![PaletteMatrix::IDENTITY; len];
-    SkinningPaletteJob::new(models.view(), inverse_binds.view(), &mut palette).run_with(k).expect("palette");
+    SkinningPaletteJob::new(models.view(), inverse_binds.view(), &mut palette)
+        .run_with(k)
+        .expect("palette");
     lap(3, &mut clock);
 
     // Skinning of the first characters: each character's palette in joint order.
     let m = &s.mesh;
-    let joints_soa: [Vec<u16>; 4] = core::array::from_fn(|i| m.joints.iter().map(|j| j[i]).collect());
-    let weights_soa: [Vec<f32>; 4] = core::array::from_fn(|i| m.weights.iter().map(|w| w[i]).collect());
+    let joints_soa: [Vec<u16>; 4] =
+        core::array::from_fn(|i| m.joints.iter().map(|j| j[i]).collect());
+    let weights_soa: [Vec<f32>; 4] =
+        core::array::from_fn(|i| m.weights.iter().map(|w| w[i]).collect());
     let positions = Vec3Buf::from_rows(&m.positions);
     let normals = Vec3Buf::from_rows(&m.normals);
     let mut skinned_lbs = Vec::new();
@@ -201,7 +219,11 @@ fn run_frame(s: &Scene, k: Kernels) -> Frame {
 
 /// The f64 reference for one character from the blended pose: models, palette, LBS, DQS
 /// positions, and the seconds it took.
-fn reference_character(s: &Scene, f: &Frame, c: usize) -> (Vec<Mat4<f64>>, Vec<Vec3<f64>>, Vec<Vec3<f64>>) {
+fn reference_character(
+    s: &Scene,
+    f: &Frame,
+    c: usize,
+) -> (Vec<Mat4<f64>>, Vec<Vec3<f64>>, Vec<Vec3<f64>>) {
     let n = s.characters;
     let joints = s.skeleton.parents.len();
     let h = Hierarchy::new(&s.skeleton.parents, Roots::Many).expect("hierarchy");
@@ -227,8 +249,10 @@ fn reference_character(s: &Scene, f: &Frame, c: usize) -> (Vec<Mat4<f64>>, Vec<V
         .zip(&m.weights)
         .map(|(j, w)| reference::Influences { joints: *j, weights: w.map(f64::from) })
         .collect();
-    let pos: Vec<Vec3<f64>> = m.positions.iter().map(|p| Vec3::from_array(p.map(f64::from))).collect();
-    let nrm: Vec<Vec3<f64>> = m.normals.iter().map(|p| Vec3::from_array(p.map(f64::from))).collect();
+    let pos: Vec<Vec3<f64>> =
+        m.positions.iter().map(|p| Vec3::from_array(p.map(f64::from))).collect();
+    let nrm: Vec<Vec3<f64>> =
+        m.normals.iter().map(|p| Vec3::from_array(p.map(f64::from))).collect();
     let (mut lp, mut ln) = (vec![Vec3::zero(); pos.len()], vec![Vec3::zero(); pos.len()]);
     reference::skin_lbs(&palette, &pos, &nrm, &infl, &mut lp, &mut ln).expect("reference lbs");
     let mut dq = vec![reference::DualQuat::identity(); joints];
@@ -252,9 +276,11 @@ fn compare(a: &Frame, b: &Frame) -> bool {
     let bits = |x: f32| if x.is_nan() { u32::MAX } else { x.to_bits() };
     let same3 = |x: &[Vec3Buf], y: &[Vec3Buf]| {
         x.iter().zip(y).all(|(p, q)| {
-            p.view().components().iter().zip(q.view().components()).all(|(u, v)| {
-                u.iter().zip(v.iter()).all(|(s, t)| bits(*s) == bits(*t))
-            })
+            p.view()
+                .components()
+                .iter()
+                .zip(q.view().components())
+                .all(|(u, v)| u.iter().zip(v.iter()).all(|(s, t)| bits(*s) == bits(*t)))
         })
     };
     a.blended == b.blended
@@ -312,9 +338,13 @@ fn main() -> ExitCode {
         }
     }
     let reference_seconds = t.elapsed().as_secs_f64() / checked.len() as f64;
-    for (name, w, bound) in [("local-to-model", worst[0], 1e-5), ("LBS", worst[1], 1e-5), ("DQS", worst[2], 1e-5)] {
+    for (name, w, bound) in
+        [("local-to-model", worst[0], 1e-5), ("LBS", worst[1], 1e-5), ("DQS", worst[2], 1e-5)]
+    {
         let verdict = if w <= bound { "ok" } else { "TOO LARGE" };
-        println!("  {name:<15} vs the f64 reference: max |Δ| = {w:.2e} ({verdict}, bound {bound:.0e})");
+        println!(
+            "  {name:<15} vs the f64 reference: max |Δ| = {w:.2e} ({verdict}, bound {bound:.0e})"
+        );
         ok &= w <= bound;
     }
 

@@ -36,9 +36,9 @@ pub mod soa;
 pub use dispatch::{Backend, Kernels, Mode};
 pub use error::Error;
 pub use euler_order::{Axis, EulerOrder, EulerSequence, Frame};
+#[cfg(feature = "alloc")]
+pub use soa::{AffineBuf, Mat3Buf, Mat4Buf, QuatBuf, TrsBuf, Vec2Buf, Vec3Buf};
 pub use soa::{
     Affines, AffinesMut, Mat3s, Mat3sMut, Mat4s, Mat4sMut, Quats, QuatsMut, Trs, TrsMut, Vec2s,
     Vec2sMut, Vec3s, Vec3sMut,
 };
-#[cfg(feature = "alloc")]
-pub use soa::{AffineBuf, Mat3Buf, Mat4Buf, QuatBuf, TrsBuf, Vec2Buf, Vec3Buf};

@@ -24,8 +24,22 @@ const N: usize = 203;
 fn corpus(stream: usize, n: usize) -> Vec<f32> {
     let mut state = 0x243f_6a88_85a3_08d3u64 ^ (stream as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
     let edge = [
-        0.0, -0.0, 1.0, -1.0, 0.5, 1e-30, -1e-30, 1e30, f32::MIN_POSITIVE / 4.0, f32::INFINITY,
-        f32::NEG_INFINITY, f32::NAN, 0.999_999_9, 3.141_592_7, -1.570_796_4, 1e4,
+        0.0,
+        -0.0,
+        1.0,
+        -1.0,
+        0.5,
+        1e-30,
+        -1e-30,
+        1e30,
+        f32::MIN_POSITIVE / 4.0,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NAN,
+        0.999_999_9,
+        3.141_592_7,
+        -1.570_796_4,
+        1e4,
     ];
     (0..n)
         .map(|i| {

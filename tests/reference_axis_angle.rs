@@ -24,10 +24,7 @@ fn cross_matrix_is_the_cross_product() {
     let v = Vec3::new(1.0, -2.0, 3.0);
     let w = Vec3::new(0.5, 4.0, -1.0);
     assert_eq!(cross_matrix(v).mul_vec3(w), v.cross(w));
-    assert_eq!(
-        cross_matrix(Vec3::<f64>::unit_z()).mul_vec3(Vec3::unit_x()),
-        Vec3::unit_y()
-    );
+    assert_eq!(cross_matrix(Vec3::<f64>::unit_z()).mul_vec3(Vec3::unit_x()), Vec3::unit_y());
 }
 
 #[test]
@@ -39,21 +36,9 @@ fn rodrigues_concrete() {
     let ry90 = Mat3::from_rows([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]);
     assert_mat(&axis_angle_to_mat3(Vec3::unit_y(), FRAC_PI_2), &ry90, 1e-15);
     for &a in &[0.7, -2.5, 3.0] {
-        assert_mat(
-            &axis_angle_to_mat3(Vec3::unit_x(), a),
-            &rotation_x(a),
-            1e-15,
-        );
-        assert_mat(
-            &axis_angle_to_mat3(Vec3::unit_y(), a),
-            &rotation_y(a),
-            1e-15,
-        );
-        assert_mat(
-            &axis_angle_to_mat3(Vec3::unit_z() * 3.0, a),
-            &rotation_z(a),
-            1e-15,
-        );
+        assert_mat(&axis_angle_to_mat3(Vec3::unit_x(), a), &rotation_x(a), 1e-15);
+        assert_mat(&axis_angle_to_mat3(Vec3::unit_y(), a), &rotation_y(a), 1e-15);
+        assert_mat(&axis_angle_to_mat3(Vec3::unit_z() * 3.0, a), &rotation_z(a), 1e-15);
     }
     // 120° about (1, 1, 1) permutes the axes cyclically: x → y → z → x.
     let r = axis_angle_to_mat3(Vec3::new(1.0, 1.0, 1.0), 2.0 * PI / 3.0);
@@ -104,20 +89,13 @@ fn mat3_to_axis_angle_concrete() {
 /// Checks that `mat3_to_axis_angle` of the rotation by `a ∈ [0, π]` about `u` recovers `u`
 /// (up to sign only when `allow_flip`) and `a`, to the given tolerances.
 fn check_round_trip(u: Vec3<f64>, a: f64, axis_tol: f64, angle_tol: f64, allow_flip: bool) {
-    for m in [
-        axis_angle_to_mat3(u, a),
-        Quat::from_axis_angle(u, a).to_mat3(),
-    ] {
+    for m in [axis_angle_to_mat3(u, a), Quat::from_axis_angle(u, a).to_mat3()] {
         let (v, b) = mat3_to_axis_angle(&m);
         assert!((b - a).abs() <= angle_tol, "angle {b} vs {a} (axis {u:?})");
         assert!((0.0..=PI).contains(&b));
         assert!((v.length() - 1.0).abs() < 1e-15);
         let d = v.max_abs_diff(u);
-        let d = if allow_flip {
-            d.min(v.max_abs_diff(-u))
-        } else {
-            d
-        };
+        let d = if allow_flip { d.min(v.max_abs_diff(-u)) } else { d };
         assert!(d <= axis_tol, "axis {v:?} vs {u:?} at angle {a}: {d}");
     }
 }
@@ -150,16 +128,8 @@ fn rotvec_concrete() {
     assert_mat(&rotvec_to_mat3(v), &rotation_z(FRAC_PI_2), 1e-15);
     let h = core::f64::consts::FRAC_1_SQRT_2;
     assert!(rotvec_to_quat(v).max_abs_diff(Quat::new(h, 0.0, 0.0, h)) < 3e-16);
-    assert_vec(
-        rotvec_to_quat(v).rotate_vec3(Vec3::unit_x()),
-        Vec3::unit_y(),
-        1e-15,
-    );
-    assert_vec(
-        mat3_to_rotvec(&rotation_y(-1.0)),
-        Vec3::new(0.0, -1.0, 0.0),
-        1e-15,
-    );
+    assert_vec(rotvec_to_quat(v).rotate_vec3(Vec3::unit_x()), Vec3::unit_y(), 1e-15);
+    assert_vec(mat3_to_rotvec(&rotation_y(-1.0)), Vec3::new(0.0, -1.0, 0.0), 1e-15);
     // zero and tiny vectors are exact
     assert_eq!(rotvec_to_quat(Vec3::<f64>::zero()), Quat::identity());
     assert_eq!(quat_to_rotvec(Quat::<f64>::identity()), Vec3::zero());
@@ -177,18 +147,10 @@ fn rotvec_concrete() {
     assert!(q.w < 0.0);
     assert_vec(quat_to_rotvec(q), Vec3::new(-FRAC_PI_2, 0.0, 0.0), 1e-15);
     // the norm does not matter
-    assert_vec(
-        quat_to_rotvec(q.scale(3.0)),
-        Vec3::new(-FRAC_PI_2, 0.0, 0.0),
-        1e-15,
-    );
+    assert_vec(quat_to_rotvec(q.scale(3.0)), Vec3::new(-FRAC_PI_2, 0.0, 0.0), 1e-15);
     // NaN
     assert!(rotvec_to_quat(Vec3::new(f64::NAN, 0.0, 0.0)).w.is_nan());
-    assert!(
-        quat_to_rotvec(Quat::new(1.0, f64::NAN, 0.0, 0.0))
-            .x
-            .is_nan()
-    );
+    assert!(quat_to_rotvec(Quat::new(1.0, f64::NAN, 0.0, 0.0)).x.is_nan());
     assert!(rotvec_to_mat3(Vec3::new(0.0, f64::NAN, 0.0)).m[0][0].is_nan());
 }
 

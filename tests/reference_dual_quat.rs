@@ -21,11 +21,7 @@ fn concrete_transforms() {
     let t = Vec3::new(1.0, 2.0, 3.0);
     let d = DualQuat::from_rotation_translation(rz90(), t);
     // rotate first (x → y), then translate
-    assert_vec(
-        d.transform_point(Vec3::unit_x()),
-        Vec3::new(1.0, 3.0, 3.0),
-        1e-15,
-    );
+    assert_vec(d.transform_point(Vec3::unit_x()), Vec3::new(1.0, 3.0, 3.0), 1e-15);
     assert_vec(d.transform_point(Vec3::zero()), t, 1e-15);
     // directions are only rotated
     assert_vec(d.transform_vector(Vec3::unit_x()), Vec3::unit_y(), 1e-15);
@@ -35,14 +31,8 @@ fn concrete_transforms() {
     let p = DualQuat::from_translation(t);
     assert_eq!(p.real, Quat::identity());
     assert_eq!(p.dual, Quat::new(0.0, 0.5, 1.0, 1.5));
-    assert_eq!(
-        p.transform_point(Vec3::new(1.0, 1.0, 1.0)),
-        Vec3::new(2.0, 3.0, 4.0)
-    );
-    assert_eq!(
-        p.transform_vector(Vec3::new(1.0, 1.0, 1.0)),
-        Vec3::new(1.0, 1.0, 1.0)
-    );
+    assert_eq!(p.transform_point(Vec3::new(1.0, 1.0, 1.0)), Vec3::new(2.0, 3.0, 4.0));
+    assert_eq!(p.transform_vector(Vec3::new(1.0, 1.0, 1.0)), Vec3::new(1.0, 1.0, 1.0));
     // identity
     let id = DualQuat::<f64>::identity();
     assert_eq!(id.transform_point(t), t);
@@ -51,16 +41,8 @@ fn concrete_transforms() {
     let r = DualQuat::from_rotation(rz90());
     let tr_after_rot = p * r; // rotate, then translate
     let rot_after_tr = r * p; // translate, then rotate
-    assert_vec(
-        tr_after_rot.transform_point(Vec3::unit_x()),
-        Vec3::new(1.0, 3.0, 3.0),
-        1e-15,
-    );
-    assert_vec(
-        rot_after_tr.transform_point(Vec3::unit_x()),
-        Vec3::new(-2.0, 2.0, 3.0),
-        1e-15,
-    );
+    assert_vec(tr_after_rot.transform_point(Vec3::unit_x()), Vec3::new(1.0, 3.0, 3.0), 1e-15);
+    assert_vec(rot_after_tr.transform_point(Vec3::unit_x()), Vec3::new(-2.0, 2.0, 3.0), 1e-15);
     assert!(tr_after_rot.max_abs_diff(d) < 1e-16);
     assert_vec(rot_after_tr.translation(), Vec3::new(-2.0, 1.0, 3.0), 1e-15);
 }
@@ -70,24 +52,15 @@ fn conjugates_concrete() {
     let d = DualQuat::new(Quat::new(1.0, 2.0, 3.0, 4.0), Quat::new(5.0, 6.0, 7.0, 8.0));
     assert_eq!(
         d.conjugate(),
-        DualQuat::new(
-            Quat::new(1.0, -2.0, -3.0, -4.0),
-            Quat::new(5.0, -6.0, -7.0, -8.0)
-        )
+        DualQuat::new(Quat::new(1.0, -2.0, -3.0, -4.0), Quat::new(5.0, -6.0, -7.0, -8.0))
     );
     assert_eq!(
         d.dual_conjugate(),
-        DualQuat::new(
-            Quat::new(1.0, 2.0, 3.0, 4.0),
-            Quat::new(-5.0, -6.0, -7.0, -8.0)
-        )
+        DualQuat::new(Quat::new(1.0, 2.0, 3.0, 4.0), Quat::new(-5.0, -6.0, -7.0, -8.0))
     );
     assert_eq!(
         d.combined_conjugate(),
-        DualQuat::new(
-            Quat::new(1.0, -2.0, -3.0, -4.0),
-            Quat::new(-5.0, 6.0, 7.0, 8.0)
-        )
+        DualQuat::new(Quat::new(1.0, -2.0, -3.0, -4.0), Quat::new(-5.0, 6.0, 7.0, 8.0))
     );
     // product, literally: real = a_r b_r, dual = a_r b_d + a_d b_r
     let e = DualQuat::new(Quat::new(0.0, 1.0, 0.0, 0.0), Quat::new(0.0, 0.0, 1.0, 0.0));
@@ -95,10 +68,7 @@ fn conjugates_concrete() {
     assert_eq!(p.real, d.real * e.real);
     assert_eq!(p.dual, d.real * e.dual + d.dual * e.real);
     assert_eq!(d + e, DualQuat::new(d.real + e.real, d.dual + e.dual));
-    assert_eq!(
-        d.scale(2.0),
-        DualQuat::new(d.real.scale(2.0), d.dual.scale(2.0))
-    );
+    assert_eq!(d.scale(2.0), DualQuat::new(d.real.scale(2.0), d.dual.scale(2.0)));
     assert_eq!(d.dot_real(e), 2.0);
 }
 

@@ -35,19 +35,12 @@ fn ang_diff(x: f64, y: f64) -> f64 {
 
 /// The middle angles at gimbal lock.
 fn lock_angles(order: EulerOrder) -> [f64; 2] {
-    if order.is_proper() {
-        [0.0, PI]
-    } else {
-        [FRAC_PI_2, -FRAC_PI_2]
-    }
+    if order.is_proper() { [0.0, PI] } else { [FRAC_PI_2, -FRAC_PI_2] }
 }
 
 /// Distance of a middle angle from the nearest gimbal lock.
 fn dist_to_lock(order: EulerOrder, b: f64) -> f64 {
-    lock_angles(order)
-        .iter()
-        .map(|&l| ang_diff(b, l))
-        .fold(f64::INFINITY, f64::min)
+    lock_angles(order).iter().map(|&l| ang_diff(b, l)).fold(f64::INFINITY, f64::min)
 }
 
 /// Asserts the documented ranges: outer angles in (−π, π], middle in [−π/2, π/2] or [0, π].
@@ -55,38 +48,23 @@ fn assert_ranges<F: quatlanes::reference::Float>(order: EulerOrder, e: &EulerAng
     let [a, b, c] = e.angles.map(F::to_f64);
     let pi = F::PI.to_f64();
     for x in [a, c] {
-        assert!(
-            x > -pi && x <= pi,
-            "{order}: outer angle {x} outside (−π, π]: {e:?}"
-        );
+        assert!(x > -pi && x <= pi, "{order}: outer angle {x} outside (−π, π]: {e:?}");
     }
     if order.is_proper() {
-        assert!(
-            (0.0..=pi).contains(&b),
-            "{order}: middle {b} outside [0, π]: {e:?}"
-        );
+        assert!((0.0..=pi).contains(&b), "{order}: middle {b} outside [0, π]: {e:?}");
     } else {
         let h = F::FRAC_PI_2.to_f64();
-        assert!(
-            (-h..=h).contains(&b),
-            "{order}: middle {b} outside [−π/2, π/2]: {e:?}"
-        );
+        assert!((-h..=h).contains(&b), "{order}: middle {b} outside [−π/2, π/2]: {e:?}");
     }
 }
 
 fn assert_vec_close(got: Vec3<f64>, want: Vec3<f64>, what: &str) {
-    assert!(
-        got.max_abs_diff(want) < 1e-12,
-        "{what}: got {got:?}, want {want:?}"
-    );
+    assert!(got.max_abs_diff(want) < 1e-12, "{what}: got {got:?}, want {want:?}");
 }
 
 fn assert_angles_close(got: [f64; 3], want: [f64; 3], tol: f64, what: &str) {
     for k in 0..3 {
-        assert!(
-            ang_diff(got[k], want[k]) < tol,
-            "{what}: got {got:?}, want {want:?}"
-        );
+        assert!(ang_diff(got[k], want[k]) < tol, "{what}: got {got:?}, want {want:?}");
     }
 }
 
@@ -98,23 +76,11 @@ fn assert_angles_close(got: [f64; 3], want: [f64; 3], tol: f64, what: &str) {
 fn extrinsic_xyz_single_angles_are_the_axis_rotations() {
     use EulerSequence::XYZ;
     let m = euler_to_mat3(ext(XYZ), [90.0 * DEG, 0.0, 0.0]);
-    assert_vec_close(
-        m.mul_vec3(v(0.0, 1.0, 0.0)),
-        v(0.0, 0.0, 1.0),
-        "Rx(90°)·y = z",
-    );
+    assert_vec_close(m.mul_vec3(v(0.0, 1.0, 0.0)), v(0.0, 0.0, 1.0), "Rx(90°)·y = z");
     let m = euler_to_mat3(ext(XYZ), [0.0, 90.0 * DEG, 0.0]);
-    assert_vec_close(
-        m.mul_vec3(v(0.0, 0.0, 1.0)),
-        v(1.0, 0.0, 0.0),
-        "Ry(90°)·z = x",
-    );
+    assert_vec_close(m.mul_vec3(v(0.0, 0.0, 1.0)), v(1.0, 0.0, 0.0), "Ry(90°)·z = x");
     let m = euler_to_mat3(ext(XYZ), [0.0, 0.0, 90.0 * DEG]);
-    assert_vec_close(
-        m.mul_vec3(v(1.0, 0.0, 0.0)),
-        v(0.0, 1.0, 0.0),
-        "Rz(90°)·x = y",
-    );
+    assert_vec_close(m.mul_vec3(v(1.0, 0.0, 0.0)), v(0.0, 1.0, 0.0), "Rz(90°)·x = y");
 }
 
 #[test]
@@ -173,11 +139,7 @@ fn products_of_elementary_rotations() {
     // extrinsic XYZ (a, b, c) == intrinsic ZYX (c, b, a), for every sequence via reversed().
     for order in EulerOrder::ALL {
         let r = order.reversed();
-        close(
-            euler_to_mat3(order, [a, b, c]),
-            euler_to_mat3(r, [c, b, a]),
-            "reversed",
-        );
+        close(euler_to_mat3(order, [a, b, c]), euler_to_mat3(r, [c, b, a]), "reversed");
     }
     // Extrinsic and intrinsic differ for the same angles.
     let d =
@@ -193,16 +155,8 @@ fn intrinsic_zyx_is_the_yaw_pitch_roll_matrix() {
     let (sth, cth) = th.sin_cos();
     let (sph, cph) = ph.sin_cos();
     let want = Mat3::from_rows([
-        [
-            cth * cps,
-            sph * sth * cps - cph * sps,
-            cph * sth * cps + sph * sps,
-        ],
-        [
-            cth * sps,
-            sph * sth * sps + cph * cps,
-            cph * sth * sps - sph * cps,
-        ],
+        [cth * cps, sph * sth * cps - cph * sps, cph * sth * cps + sph * sps],
+        [cth * sps, sph * sth * sps + cph * cps, cph * sth * sps - sph * cps],
         [-sth, sph * cth, cph * cth],
     ]);
     let order = int(EulerSequence::ZYX);
@@ -218,42 +172,17 @@ fn extraction_of_simple_rotations() {
     use EulerSequence::*;
     let rz = rotation_z(90.0 * DEG);
     // Rz(90°) is the third angle of XYZ in both frames, the first of ZYX, the first of ZYZ.
-    assert_angles_close(
-        mat3_to_euler(ext(XYZ), &rz).angles,
-        [0.0, 0.0, FRAC_PI_2],
-        1e-15,
-        "e",
-    );
-    assert_angles_close(
-        mat3_to_euler(int(XYZ), &rz).angles,
-        [0.0, 0.0, FRAC_PI_2],
-        1e-15,
-        "i",
-    );
-    assert_angles_close(
-        mat3_to_euler(int(ZYX), &rz).angles,
-        [FRAC_PI_2, 0.0, 0.0],
-        1e-15,
-        "z",
-    );
+    assert_angles_close(mat3_to_euler(ext(XYZ), &rz).angles, [0.0, 0.0, FRAC_PI_2], 1e-15, "e");
+    assert_angles_close(mat3_to_euler(int(XYZ), &rz).angles, [0.0, 0.0, FRAC_PI_2], 1e-15, "i");
+    assert_angles_close(mat3_to_euler(int(ZYX), &rz).angles, [FRAC_PI_2, 0.0, 0.0], 1e-15, "z");
     let e = mat3_to_euler(int(ZYZ), &rz);
     assert!(e.gimbal_locked);
     assert_angles_close(e.angles, [FRAC_PI_2, 0.0, 0.0], 1e-15, "zyz");
     // A negative angle keeps its sign.
     let ry = rotation_y(-0.25);
-    assert_angles_close(
-        mat3_to_euler(ext(ZYX), &ry).angles,
-        [0.0, -0.25, 0.0],
-        1e-15,
-        "ry",
-    );
+    assert_angles_close(mat3_to_euler(ext(ZYX), &ry).angles, [0.0, -0.25, 0.0], 1e-15, "ry");
     let rx = rotation_x(-2.0);
-    assert_angles_close(
-        mat3_to_euler(int(XZY), &rx).angles,
-        [-2.0, 0.0, 0.0],
-        1e-15,
-        "rx",
-    );
+    assert_angles_close(mat3_to_euler(int(XZY), &rx).angles, [-2.0, 0.0, 0.0], 1e-15, "rx");
 }
 
 #[test]
@@ -314,22 +243,13 @@ fn euler_to_quat_concrete() {
     assert!(q.max_abs_diff(Quat::new(h, 0.0, 0.0, h)) < 1e-15, "{q:?}");
     // Extrinsic XYZ (90°, 90°, 0) = q_y(90°)·q_x(90°) = ½(1 + i + j − k).
     let q = euler_to_quat(ext(XYZ), [90.0 * DEG, 90.0 * DEG, 0.0]);
-    assert!(
-        q.max_abs_diff(Quat::new(0.5, 0.5, 0.5, -0.5)) < 1e-15,
-        "{q:?}"
-    );
+    assert!(q.max_abs_diff(Quat::new(0.5, 0.5, 0.5, -0.5)) < 1e-15, "{q:?}");
     // Intrinsic XYZ (90°, 90°, 0) = q_x(90°)·q_y(90°) = ½(1 + i + j + k).
     let q = euler_to_quat(int(XYZ), [90.0 * DEG, 90.0 * DEG, 0.0]);
-    assert!(
-        q.max_abs_diff(Quat::new(0.5, 0.5, 0.5, 0.5)) < 1e-15,
-        "{q:?}"
-    );
+    assert!(q.max_abs_diff(Quat::new(0.5, 0.5, 0.5, 0.5)) < 1e-15, "{q:?}");
     // The product's own sign: a full turn about x gives −1.
     let q = euler_to_quat(int(XYX), [PI, 0.0, PI]);
-    assert!(
-        q.max_abs_diff(Quat::new(-1.0, 0.0, 0.0, 0.0)) < 1e-15,
-        "{q:?}"
-    );
+    assert!(q.max_abs_diff(Quat::new(-1.0, 0.0, 0.0, 0.0)) < 1e-15, "{q:?}");
 }
 
 #[test]

@@ -70,11 +70,7 @@ fn slerp_concrete() {
     // NaN t gives NaN, also for equal inputs
     assert!(quat_slerp(id, rz(1.0), f64::NAN).w.is_nan());
     assert!(quat_slerp(id, id, f64::NAN).w.is_nan());
-    assert!(
-        quat_slerp(id, Quat::new(f64::NAN, 0.0, 0.0, 0.0), 0.5)
-            .w
-            .is_nan()
-    );
+    assert!(quat_slerp(id, Quat::new(f64::NAN, 0.0, 0.0, 0.0), 0.5).w.is_nan());
 }
 
 #[test]
@@ -99,10 +95,7 @@ fn slerp_nearly_equal_and_opposite() {
         for &t in &[0.0, 0.1, 0.5, 0.9, 1.0] {
             let m = quat_slerp(q, b, t);
             let expect = q * Quat::from_axis_angle(Vec3::new(-0.2, 0.9, 0.1), t * eps);
-            assert!(
-                m.max_abs_diff(expect) < 3e-16,
-                "eps {eps} t {t}: {m:?} vs {expect:?}"
-            );
+            assert!(m.max_abs_diff(expect) < 3e-16, "eps {eps} t {t}: {m:?} vs {expect:?}");
             assert!((m.norm() - 1.0).abs() < 3e-16);
         }
     }
@@ -133,18 +126,16 @@ fn slerp_f32_against_glam() {
 /// Keyframes: a random start and random relative rotations of up to `max` radians, so
 /// consecutive keyframes have consistent signs.
 fn keyframes(n: usize, max: f64) -> impl Strategy<Value = Vec<Quat<f64>>> {
-    (
-        unit_quat(),
-        proptest::collection::vec((unit_vec3(), 0.05f64..1.0), n - 1),
-    )
-        .prop_map(move |(q0, steps)| {
+    (unit_quat(), proptest::collection::vec((unit_vec3(), 0.05f64..1.0), n - 1)).prop_map(
+        move |(q0, steps)| {
             let mut out = vec![q0];
             for (u, a) in steps {
                 let last = *out.last().unwrap();
                 out.push(last * Quat::from_axis_angle(u, a * max));
             }
             out
-        })
+        },
+    )
 }
 
 /// Control points for every keyframe, duplicating the end keyframes as missing neighbours.

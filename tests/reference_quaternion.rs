@@ -118,20 +118,13 @@ fn from_axis_angle_matches_elementary_rotations() {
     let expect = Quat::from_axis_angle(Vec3::new(0.0, 1.0, 1.0), 1.0);
     assert!(huge.max_abs_diff(expect) < 1e-16);
     // NaN in, NaN out
-    assert!(
-        Quat::from_axis_angle(Vec3::new(0.0, f64::NAN, 0.0), 1.0)
-            .x
-            .is_nan()
-    );
+    assert!(Quat::from_axis_angle(Vec3::new(0.0, f64::NAN, 0.0), 1.0).x.is_nan());
     assert!(Quat::from_axis_angle(Vec3::unit_x(), f64::NAN).w.is_nan());
 }
 
 #[test]
 fn inverse_concrete() {
-    assert_eq!(
-        Quat::new(2.0, 0.0, 0.0, 0.0).inverse(),
-        Quat::new(0.5, 0.0, 0.0, 0.0)
-    );
+    assert_eq!(Quat::new(2.0, 0.0, 0.0, 0.0).inverse(), Quat::new(0.5, 0.0, 0.0, 0.0));
     assert_eq!(I.inverse(), -I);
     let q = Quat::new(1.0, 1.0, 1.0, 1.0);
     assert_eq!(q.inverse(), Quat::new(0.25, -0.25, -0.25, -0.25));
@@ -144,25 +137,13 @@ fn exp_ln_concrete() {
     e(Quat::new(0.0, FRAC_PI_2, 0.0, 0.0).exp(), I);
     e(Quat::new(0.0, 0.0, 0.0, FRAC_PI_2).exp(), K);
     e(Quat::new(0.0, 0.0, PI, 0.0).exp(), -ONE);
-    e(
-        Quat::new(1.0, 0.0, 0.0, 0.0).exp(),
-        Quat::new(core::f64::consts::E, 0.0, 0.0, 0.0),
-    );
+    e(Quat::new(1.0, 0.0, 0.0, 0.0).exp(), Quat::new(core::f64::consts::E, 0.0, 0.0, 0.0));
     // e^(1 + π/2 j) = e·j
-    e(
-        Quat::new(1.0, 0.0, FRAC_PI_2, 0.0).exp(),
-        J.scale(core::f64::consts::E),
-    );
+    e(Quat::new(1.0, 0.0, FRAC_PI_2, 0.0).exp(), J.scale(core::f64::consts::E));
     e(I.ln(), Quat::new(0.0, FRAC_PI_2, 0.0, 0.0));
     e(J.scale(2.0).ln(), Quat::new(2f64.ln(), 0.0, FRAC_PI_2, 0.0));
-    e(
-        Quat::new(-1.0, 0.0, 0.0, 0.0).ln(),
-        Quat::new(0.0, PI, 0.0, 0.0),
-    );
-    e(
-        Quat::new(3.0, 0.0, 0.0, 0.0).ln(),
-        Quat::new(3f64.ln(), 0.0, 0.0, 0.0),
-    );
+    e(Quat::new(-1.0, 0.0, 0.0, 0.0).ln(), Quat::new(0.0, PI, 0.0, 0.0));
+    e(Quat::new(3.0, 0.0, 0.0, 0.0).ln(), Quat::new(3f64.ln(), 0.0, 0.0, 0.0));
     // (1 + i)/√2 = exp(π/4 i); scalar ln √2
     let q = Quat::new(1.0, 1.0, 0.0, 0.0);
     e(q.ln(), Quat::new(0.5 * 2f64.ln(), PI / 4.0, 0.0, 0.0));
@@ -265,10 +246,7 @@ fn from_mat3_every_branch() {
             let trace = diag[0] + diag[1] + diag[2];
             let largest = diag.iter().cloned().fold(f64::MIN, f64::max);
             assert!(largest > trace, "the trace branch would be taken");
-            assert!(
-                diag[k] >= largest - 1e-15,
-                "branch {k} expected for {u:?} {a}"
-            );
+            assert!(diag[k] >= largest - 1e-15, "branch {k} expected for {u:?} {a}");
             check_from_mat3(q, 1e-15);
         }
     }
@@ -278,11 +256,7 @@ fn from_mat3_every_branch() {
 fn from_mat3_slightly_non_orthogonal() {
     let q = Quat::from_axis_angle(Vec3::new(0.3, -0.5, 0.8), 2.2f64);
     let mut m = q.to_mat3();
-    let e = [
-        [1e-6, -2e-6, 0.5e-6],
-        [3e-7, -1e-6, 2e-6],
-        [-1.5e-6, 1e-6, 1e-6],
-    ];
+    let e = [[1e-6, -2e-6, 0.5e-6], [3e-7, -1e-6, 2e-6], [-1.5e-6, 1e-6, 1e-6]];
     for (row, erow) in m.m.iter_mut().zip(e) {
         for (v, d) in row.iter_mut().zip(erow) {
             *v += d;

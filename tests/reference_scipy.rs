@@ -37,12 +37,7 @@ impl Record<'_> {
         self.words[self.words.len() - 1]
     }
     fn quat(&self, at: usize) -> Quat<f64> {
-        Quat::from_xyzw([
-            self.nums[at],
-            self.nums[at + 1],
-            self.nums[at + 2],
-            self.nums[at + 3],
-        ])
+        Quat::from_xyzw([self.nums[at], self.nums[at + 1], self.nums[at + 2], self.nums[at + 3]])
     }
     fn vec3(&self, at: usize) -> Vec3<f64> {
         Vec3::new(self.nums[at], self.nums[at + 1], self.nums[at + 2])
@@ -58,8 +53,7 @@ impl Record<'_> {
 /// and the seed, and that there are at least `min_records` records.
 fn records(text: &str, words: usize, nums: usize, min_records: usize) -> Vec<Record<'_>> {
     assert!(
-        text.lines()
-            .any(|l| l.starts_with("# scipy ") && l.contains(" seed ")),
+        text.lines().any(|l| l.starts_with("# scipy ") && l.contains(" seed ")),
         "data file header must name scipy's version and the seed"
     );
     let out: Vec<Record<'_>> = text
@@ -68,24 +62,12 @@ fn records(text: &str, words: usize, nums: usize, min_records: usize) -> Vec<Rec
         .filter(|(_, l)| !l.trim().is_empty() && !l.starts_with('#'))
         .map(|(i, l)| {
             let fields: Vec<&str> = l.split_whitespace().collect();
-            assert_eq!(
-                fields.len(),
-                words + nums,
-                "line {}: wrong field count",
-                i + 1
-            );
+            assert_eq!(fields.len(), words + nums, "line {}: wrong field count", i + 1);
             let nums = fields[words..]
                 .iter()
-                .map(|f| {
-                    f.parse::<f64>()
-                        .unwrap_or_else(|e| panic!("line {}: {f}: {e}", i + 1))
-                })
+                .map(|f| f.parse::<f64>().unwrap_or_else(|e| panic!("line {}: {f}: {e}", i + 1)))
                 .collect();
-            Record {
-                line: i + 1,
-                words: fields[..words].to_vec(),
-                nums,
-            }
+            Record { line: i + 1, words: fields[..words].to_vec(), nums }
         })
         .collect();
     assert!(out.len() >= min_records, "only {} records", out.len());
@@ -111,10 +93,7 @@ fn wrap(x: f64) -> f64 {
 /// Largest difference of two angle triples, the first and third compared modulo 2π (scipy
 /// returns them in `[−π, π]`, the crate in `(−π, π]`).
 fn euler_diff(got: [f64; 3], want: [f64; 3]) -> f64 {
-    wrap(got[0] - want[0])
-        .abs()
-        .max((got[1] - want[1]).abs())
-        .max(wrap(got[2] - want[2]).abs())
+    wrap(got[0] - want[0]).abs().max((got[1] - want[1]).abs()).max(wrap(got[2] - want[2]).abs())
 }
 
 // ---------------------------------------------------------------- Euler angles
@@ -148,12 +127,7 @@ fn euler_to_mat3_matches_scipy_for_all_24_conventions() {
         let angles = [r.nums[0], r.nums[1], r.nums[2]];
         let got = euler_to_mat3(order, angles);
         let d = got.max_abs_diff(&r.mat3(3));
-        assert!(
-            d <= 4e-15,
-            "line {} ({order}, {}): diff {d:e}",
-            r.line,
-            r.tag()
-        );
+        assert!(d <= 4e-15, "line {} ({order}, {}): diff {d:e}", r.line, r.tag());
     }
 }
 
@@ -166,12 +140,7 @@ fn euler_to_quat_matches_scipy_for_all_24_conventions() {
         // scipy composes the same elementary quaternions in the same order, so even the sign
         // agrees (the crate documents the sign as the product's, with no hemisphere chosen).
         let d = got.max_abs_diff(want);
-        assert!(
-            d <= 4e-15,
-            "line {} ({order}, {}): {got:?} vs {want:?}",
-            r.line,
-            r.tag()
-        );
+        assert!(d <= 4e-15, "line {} ({order}, {}): {got:?} vs {want:?}", r.line, r.tag());
     }
 }
 
@@ -181,17 +150,11 @@ fn check_extraction(order: EulerOrder, r: &Record<'_>, got: EulerAngles<f64>, fr
     let want = [r.nums[16], r.nums[17], r.nums[18]];
     let at = format!("line {} ({order}, {}, {from})", r.line, r.tag());
     // The documented ranges.
-    assert!(
-        a > -PI && a <= PI && c > -PI && c <= PI,
-        "{at}: outer angles {a} {c}"
-    );
+    assert!(a > -PI && a <= PI && c > -PI && c <= PI, "{at}: outer angles {a} {c}");
     if order.is_proper() {
         assert!((0.0..=PI).contains(&b), "{at}: middle angle {b}");
     } else {
-        assert!(
-            (-PI / 2.0..=PI / 2.0).contains(&b),
-            "{at}: middle angle {b}"
-        );
+        assert!((-PI / 2.0..=PI / 2.0).contains(&b), "{at}: middle angle {b}");
     }
     // The rebuilt rotation is always accurate, at and near gimbal lock too.
     let rebuilt = euler_to_mat3(order, got.angles).max_abs_diff(&r.mat3(3));
@@ -203,11 +166,7 @@ fn check_extraction(order: EulerOrder, r: &Record<'_>, got: EulerAngles<f64>, fr
             assert!(got.gimbal_locked, "{at}: lock not flagged");
             assert_eq!(c, 0.0, "{at}");
             assert_eq!(want[2], 0.0, "{at}");
-            assert!(
-                d <= 1e-14,
-                "{at}: {:?} vs {want:?} (diff {d:e})",
-                got.angles
-            );
+            assert!(d <= 1e-14, "{at}: {:?} vs {want:?} (diff {d:e})", got.angles);
         }
         "near7" => {
             // 1e-7 from lock is not lock for the crate (its tolerance is 16 ε on cos b), so
@@ -222,19 +181,11 @@ fn check_extraction(order: EulerOrder, r: &Record<'_>, got: EulerAngles<f64>, fr
         }
         "near4" => {
             assert!(!got.gimbal_locked, "{at}: flagged as locked");
-            assert!(
-                d <= 1e-11,
-                "{at}: {:?} vs {want:?} (diff {d:e})",
-                got.angles
-            );
+            assert!(d <= 1e-11, "{at}: {:?} vs {want:?} (diff {d:e})", got.angles);
         }
         _ => {
             assert!(!got.gimbal_locked, "{at}: flagged as locked");
-            assert!(
-                d <= 1e-12,
-                "{at}: {:?} vs {want:?} (diff {d:e})",
-                got.angles
-            );
+            assert!(d <= 1e-12, "{at}: {:?} vs {want:?} (diff {d:e})", got.angles);
         }
     }
 }
@@ -253,10 +204,7 @@ fn quat_to_euler_matches_scipy_as_euler_for_all_24_conventions() {
         let q = r.quat(12);
         check_extraction(order, &r, quat_to_euler(order, q), "quat");
         // q and −q are the same rotation and give the same angles.
-        assert_eq!(
-            quat_to_euler(order, -q).angles,
-            quat_to_euler(order, q).angles
-        );
+        assert_eq!(quat_to_euler(order, -q).angles, quat_to_euler(order, q).angles);
     }
 }
 
@@ -270,11 +218,7 @@ fn rotvec_to_quat_matches_scipy() {
         // scipy's from_rotvec gives w = cos(θ/2), the same sign as exp((0, v/2)).
         let got = rotvec_to_quat(v);
         let tol = 1e-15 * (1.0 + v.length());
-        assert!(
-            got.max_abs_diff(want) <= tol,
-            "line {}: {got:?} vs {want:?}",
-            r.line
-        );
+        assert!(got.max_abs_diff(want) <= tol, "line {}: {got:?} vs {want:?}", r.line);
     }
 }
 
@@ -294,12 +238,8 @@ fn rotvec_to_mat3_matches_scipy() {
 fn quat_to_rotvec_matches_scipy() {
     // The quaternions of from_rotvec, then quaternions of either sign: both sides take
     // w >= 0 first, so the shortest rotation vector (angle in [0, π]) must agree exactly.
-    let a = records(ROTVEC, 1, 19, 40)
-        .into_iter()
-        .map(|r| (r.line, r.quat(3), r.vec3(16)));
-    let b = records(QUAT_ROTVEC, 1, 7, 20)
-        .into_iter()
-        .map(|r| (r.line, r.quat(0), r.vec3(4)));
+    let a = records(ROTVEC, 1, 19, 40).into_iter().map(|r| (r.line, r.quat(3), r.vec3(16)));
+    let b = records(QUAT_ROTVEC, 1, 7, 20).into_iter().map(|r| (r.line, r.quat(0), r.vec3(4)));
     for (line, q, want) in a.chain(b) {
         let got = quat_to_rotvec(q);
         let d = vec_diff(got, want);
@@ -316,12 +256,7 @@ fn mat3_to_rotvec_matches_scipy() {
         let got = mat3_to_rotvec(&m);
         // The rebuilt rotation is always accurate.
         let rebuilt = rotvec_to_mat3(got).max_abs_diff(&m);
-        assert!(
-            rebuilt <= 1e-14,
-            "line {} ({}): rebuilt diff {rebuilt:e}",
-            r.line,
-            r.tag()
-        );
+        assert!(rebuilt <= 1e-14, "line {} ({}): rebuilt diff {rebuilt:e}", r.line, r.tag());
         // The vector itself: exact π has two answers (v and −v), and scipy's choice follows
         // the rounding of w, so compare up to sign there. Near π the angle comes from atan2
         // of the skew part and the trace, and the axis from the symmetric part, so it stays
@@ -331,12 +266,7 @@ fn mat3_to_rotvec_matches_scipy() {
             _ => vec_diff(got, want),
         };
         let tol = 1e-14;
-        assert!(
-            d <= tol,
-            "line {} ({}): {got:?} vs {want:?} (diff {d:e})",
-            r.line,
-            r.tag()
-        );
+        assert!(d <= tol, "line {} ({}): {got:?} vs {want:?} (diff {d:e})", r.line, r.tag());
     }
 }
 
@@ -345,16 +275,7 @@ fn mat3_to_rotvec_matches_scipy() {
 #[test]
 fn mat3_to_quat_matches_scipy_up_to_sign() {
     let recs = records(MATRIX, 1, 13, 40);
-    for tag in [
-        "rand",
-        "trace",
-        "d0",
-        "d1",
-        "d2",
-        "pi",
-        "ident",
-        "perturbed",
-    ] {
+    for tag in ["rand", "trace", "d0", "d1", "d2", "pi", "ident", "perturbed"] {
         assert!(recs.iter().any(|r| r.tag() == tag), "no {tag} records");
     }
     for r in recs {
@@ -365,12 +286,7 @@ fn mat3_to_quat_matches_scipy_up_to_sign() {
         // method only normalises, so the two agree to the size of the perturbation (1e-6).
         let tol = if r.tag() == "perturbed" { 3e-6 } else { 1e-15 };
         let d = quat_distance(got, want);
-        assert!(
-            d <= tol,
-            "line {} ({}): {got:?} vs {want:?} (diff {d:e})",
-            r.line,
-            r.tag()
-        );
+        assert!(d <= tol, "line {} ({}): {got:?} vs {want:?} (diff {d:e})", r.line, r.tag());
     }
 }
 
@@ -397,18 +313,12 @@ fn hamilton_product_matches_scipy_composition() {
     for r in &recs {
         let (a, b, want) = (r.quat(0), r.quat(4), r.quat(8));
         let got = a * b;
-        assert!(
-            got.max_abs_diff(want) <= 1e-15,
-            "line {}: {got:?} vs {want:?}",
-            r.line
-        );
+        assert!(got.max_abs_diff(want) <= 1e-15, "line {}: {got:?} vs {want:?}", r.line);
     }
     // The order matters: with the factors swapped, every random pair misses scipy's result
     // (the first record, a and its inverse, commutes).
-    let swapped_differs = recs
-        .iter()
-        .filter(|r| quat_distance(r.quat(4) * r.quat(0), r.quat(8)) > 1e-3)
-        .count();
+    let swapped_differs =
+        recs.iter().filter(|r| quat_distance(r.quat(4) * r.quat(0), r.quat(8)) > 1e-3).count();
     assert_eq!(swapped_differs, recs.len() - 1);
     assert!(quat_distance(recs[0].quat(8), Quat::identity()) < 1e-15);
 }
@@ -423,17 +333,9 @@ fn rotating_vectors_matches_scipy_apply() {
         let (q, v, want) = (r.quat(0), r.vec3(4), r.vec3(7));
         let tol = 1e-15 * (1.0 + v.length()) * 4.0;
         let got = q.rotate_vec3(v);
-        assert!(
-            vec_diff(got, want) <= tol,
-            "line {}: {got:?} vs {want:?}",
-            r.line
-        );
+        assert!(vec_diff(got, want) <= tol, "line {}: {got:?} vs {want:?}", r.line);
         let got = q.to_mat3().mul_vec3(v);
-        assert!(
-            vec_diff(got, want) <= tol,
-            "line {}: matrix {got:?} vs {want:?}",
-            r.line
-        );
+        assert!(vec_diff(got, want) <= tol, "line {}: matrix {got:?} vs {want:?}", r.line);
     }
 }
 
@@ -449,11 +351,7 @@ fn slerp_matches_scipy() {
         let (a, b, t, want) = (r.quat(0), r.quat(4), r.nums[8], r.quat(9));
         let got = quat_slerp(a, b, t);
         let at = format!("line {} ({}, t = {t})", r.line, r.tag());
-        assert!(
-            (got.norm() - 1.0).abs() <= 1e-15,
-            "{at}: norm {}",
-            got.norm()
-        );
+        assert!((got.norm() - 1.0).abs() <= 1e-15, "{at}: norm {}", got.norm());
         if r.tag() == "half" {
             // a⁻¹b is a rotation by π: two shortest paths, scipy and the crate may take
             // different ones. Both must move at constant speed along one of them.

@@ -70,10 +70,7 @@ fn branch_by_hand() {
     assert_close3(origin(&models[2]), v3(0.0, 1.0, 2.0));
     assert_close3(origin(&models[3]), v3(2.0, 1.0, 0.0));
     // B's y axis points along model +z: (0,1,0) in B is (0,1,3).
-    assert_close3(
-        transform_point3(&models[2], Vec3::unit_y()),
-        v3(0.0, 1.0, 3.0),
-    );
+    assert_close3(transform_point3(&models[2], Vec3::unit_y()), v3(0.0, 1.0, 3.0));
 }
 
 #[test]
@@ -82,10 +79,7 @@ fn order_is_parent_times_local() {
     // a parent turned 90° about z sits at (0,1,0).
     let parents = [NO_PARENT, 0];
     let h = Hierarchy::new(&parents, Roots::One).unwrap();
-    let locals = [
-        homogeneous3d(rotation_z(FRAC_PI_2)),
-        translation3d(1.0, 0.0, 0.0),
-    ];
+    let locals = [homogeneous3d(rotation_z(FRAC_PI_2)), translation3d(1.0, 0.0, 0.0)];
     let mut models = [Mat4::identity(); 2];
     local_to_model(&h, &locals, &mut models).unwrap();
     assert_close3(origin(&models[1]), v3(0.0, 1.0, 0.0));
@@ -115,89 +109,41 @@ fn accessors() {
 #[test]
 fn self_parent_is_rejected() {
     let err = Hierarchy::new(&[NO_PARENT, 1], Roots::One).unwrap_err();
-    assert_eq!(
-        err,
-        Error::ParentNotBeforeChild {
-            joint: 1,
-            parent: 1
-        }
-    );
+    assert_eq!(err, Error::ParentNotBeforeChild { joint: 1, parent: 1 });
     assert!(err.to_string().contains("joint 1"));
     // A first joint that is its own parent.
     let err = Hierarchy::new(&[0], Roots::Many).unwrap_err();
-    assert_eq!(
-        err,
-        Error::ParentNotBeforeChild {
-            joint: 0,
-            parent: 0
-        }
-    );
+    assert_eq!(err, Error::ParentNotBeforeChild { joint: 0, parent: 0 });
 }
 
 #[test]
 fn cycle_is_rejected() {
     // 1 -> 2 -> 1: the first joint of the cycle names a later parent.
     let err = Hierarchy::new(&[NO_PARENT, 2, 1], Roots::One).unwrap_err();
-    assert_eq!(
-        err,
-        Error::ParentNotBeforeChild {
-            joint: 1,
-            parent: 2
-        }
-    );
+    assert_eq!(err, Error::ParentNotBeforeChild { joint: 1, parent: 2 });
     // A cycle with no root at all.
     let err = Hierarchy::new(&[1, 0], Roots::Many).unwrap_err();
-    assert_eq!(
-        err,
-        Error::ParentNotBeforeChild {
-            joint: 0,
-            parent: 1
-        }
-    );
+    assert_eq!(err, Error::ParentNotBeforeChild { joint: 0, parent: 1 });
 }
 
 #[test]
 fn parent_not_before_child_is_rejected() {
     // A valid tree, stored child first: 0 <- 2 <- 1.
     let err = Hierarchy::new(&[NO_PARENT, 2, 0], Roots::One).unwrap_err();
-    assert_eq!(
-        err,
-        Error::ParentNotBeforeChild {
-            joint: 1,
-            parent: 2
-        }
-    );
+    assert_eq!(err, Error::ParentNotBeforeChild { joint: 1, parent: 2 });
     assert!(err.to_string().contains("joint 1 has parent 2"));
 }
 
 #[test]
 fn parent_out_of_range_is_rejected() {
     let err = Hierarchy::new(&[NO_PARENT, 0, 5], Roots::One).unwrap_err();
-    assert_eq!(
-        err,
-        Error::ParentOutOfRange {
-            joint: 2,
-            parent: 5
-        }
-    );
+    assert_eq!(err, Error::ParentOutOfRange { joint: 2, parent: 5 });
     assert!(err.to_string().contains("joint 2"));
     // Just past the end, and NO_PARENT − 1.
     let err = Hierarchy::new(&[NO_PARENT, 2], Roots::One).unwrap_err();
-    assert_eq!(
-        err,
-        Error::ParentOutOfRange {
-            joint: 1,
-            parent: 2
-        }
-    );
+    assert_eq!(err, Error::ParentOutOfRange { joint: 1, parent: 2 });
     let err = Hierarchy::new(&[NO_PARENT, u16::MAX - 1], Roots::One).unwrap_err();
-    assert_eq!(
-        err,
-        Error::ParentOutOfRange {
-            joint: 1,
-            parent: 65534
-        }
-    );
+    assert_eq!(err, Error::ParentOutOfRange { joint: 1, parent: 65534 });
 }
 
 #[test]
@@ -225,10 +171,7 @@ fn too_many_joints_is_rejected() {
     let err = Hierarchy::new(&parents, Roots::One).unwrap_err();
     assert_eq!(err, Error::TooManyJoints { count: 65_536 });
     parents.pop();
-    assert_eq!(
-        Hierarchy::new(&parents, Roots::One).unwrap().len(),
-        MAX_JOINTS
-    );
+    assert_eq!(Hierarchy::new(&parents, Roots::One).unwrap().len(), MAX_JOINTS);
 }
 
 #[test]
@@ -238,25 +181,11 @@ fn local_to_model_length_mismatch() {
     let sentinel = translation3d(7.0, 7.0, 7.0);
     let mut models = [sentinel; 3];
     let err = local_to_model(&h, &[step(); 2], &mut models).unwrap_err();
-    assert_eq!(
-        err,
-        Error::LengthMismatch {
-            what: "locals",
-            expected: 3,
-            found: 2
-        }
-    );
+    assert_eq!(err, Error::LengthMismatch { what: "locals", expected: 3, found: 2 });
     assert_eq!(models, [sentinel; 3], "nothing written");
     let mut short = [sentinel; 2];
     let err = local_to_model(&h, &[step(); 3], &mut short).unwrap_err();
-    assert_eq!(
-        err,
-        Error::LengthMismatch {
-            what: "models",
-            expected: 3,
-            found: 2
-        }
-    );
+    assert_eq!(err, Error::LengthMismatch { what: "models", expected: 3, found: 2 });
     assert_eq!(short, [sentinel; 2]);
     // Bad ranges.
     let err = local_to_model_range(&h, &[step(); 3], &mut models, 0, 4).unwrap_err();
@@ -275,25 +204,11 @@ fn palette_length_mismatch() {
     let models = [step(); 3];
     let mut palette = [sentinel; 3];
     let err = skinning_palette(&models, &[Mat4::identity(); 2], &mut palette).unwrap_err();
-    assert_eq!(
-        err,
-        Error::LengthMismatch {
-            what: "inverse_binds",
-            expected: 3,
-            found: 2
-        }
-    );
+    assert_eq!(err, Error::LengthMismatch { what: "inverse_binds", expected: 3, found: 2 });
     assert_eq!(palette, [sentinel; 3]);
     let mut long = [sentinel; 4];
     let err = skinning_palette(&models, &[Mat4::identity(); 3], &mut long).unwrap_err();
-    assert_eq!(
-        err,
-        Error::LengthMismatch {
-            what: "palette",
-            expected: 3,
-            found: 4
-        }
-    );
+    assert_eq!(err, Error::LengthMismatch { what: "palette", expected: 3, found: 4 });
     assert_eq!(long, [sentinel; 4]);
 }
 
@@ -319,13 +234,7 @@ fn parents() -> impl Strategy<Value = Vec<u16>> {
     proptest::collection::vec((any::<u16>(), 0u8..8), 1..40).prop_map(|v| {
         v.iter()
             .enumerate()
-            .map(|(i, &(r, root))| {
-                if i == 0 || root == 0 {
-                    NO_PARENT
-                } else {
-                    r % i as u16
-                }
-            })
+            .map(|(i, &(r, root))| if i == 0 || root == 0 { NO_PARENT } else { r % i as u16 })
             .collect()
     })
 }
@@ -437,10 +346,7 @@ fn palette_concrete() {
     let pose = translation3d(0.0, 2.0, 0.0) * homogeneous3d(rotation_z(FRAC_PI_2));
     let mut palette = [Mat4::identity()];
     skinning_palette(&[pose], &[affine_inverse(&bind)], &mut palette).unwrap();
-    assert_close3(
-        transform_point3(&palette[0], v3(2.0, 0.0, 0.0)),
-        v3(0.0, 3.0, 0.0),
-    );
+    assert_close3(transform_point3(&palette[0], v3(2.0, 0.0, 0.0)), v3(0.0, 3.0, 0.0));
 }
 
 #[test]

@@ -53,24 +53,18 @@ fn rigid() -> impl Strategy<Value = Mat4<f64>> {
 
 /// Affine palette matrices with non-uniform (positive or mirrored) scale.
 fn affine() -> impl Strategy<Value = Mat4<f64>> {
-    (
-        unit_quat(),
-        vec3(),
-        (0.3f64..3.0, 0.3f64..3.0, -3.0f64..-0.3),
-    )
+    (unit_quat(), vec3(), (0.3f64..3.0, 0.3f64..3.0, -3.0f64..-0.3))
         .prop_map(|(q, t, (a, b, c))| trs_to_affine(t, q, v3(a, b, c)))
 }
 
 /// Four joint indices below `n` and positive weights summing to 1.
 fn influences(n: usize) -> impl Strategy<Value = Influences<f64>> {
-    (
-        proptest::array::uniform4(0..n as u16),
-        proptest::array::uniform4(0.01f64..1.0),
-    )
-        .prop_map(|(j, w)| {
+    (proptest::array::uniform4(0..n as u16), proptest::array::uniform4(0.01f64..1.0)).prop_map(
+        |(j, w)| {
             let s: f64 = w.iter().sum();
             Influences::new(j, w.map(|x| x / s))
-        })
+        },
+    )
 }
 
 // ---------------------------------------------------------------- LBS
@@ -156,21 +150,11 @@ fn half_half_between_two_translations_is_the_midpoint() {
 fn lbs_normal_uses_inverse_transpose_and_is_not_normalised() {
     // Stretch x by 2: the normal (1,0,0) becomes (1/2, 0, 0).
     let pal = [homogeneous3d(stretch3d(2.0, 1.0, 1.0))];
-    let [sp, sn] = lbs1(
-        &pal,
-        v3(1.0, 1.0, 1.0),
-        v3(1.0, 0.0, 0.0),
-        Influences::single(0),
-    );
+    let [sp, sn] = lbs1(&pal, v3(1.0, 1.0, 1.0), v3(1.0, 0.0, 0.0), Influences::single(0));
     assert_close3(sp, v3(2.0, 1.0, 1.0), EPS);
     assert_close3(sn, v3(0.5, 0.0, 0.0), EPS);
     // The plane x = y: normal (1,-1,0), tangent (1,1,0) -> (2,1,0); skinned normal (1/2,-1,0).
-    let [_, sn] = lbs1(
-        &pal,
-        Vec3::zero(),
-        v3(1.0, -1.0, 0.0),
-        Influences::single(0),
-    );
+    let [_, sn] = lbs1(&pal, Vec3::zero(), v3(1.0, -1.0, 0.0), Influences::single(0));
     assert_close3(sn, v3(0.5, -1.0, 0.0), EPS);
     assert!(sn.dot(v3(2.0, 1.0, 0.0)).abs() < EPS);
 }
@@ -258,10 +242,7 @@ fn candy_wrapper_lbs_collapses_dqs_does_not() {
     // At a 120° twist LBS keeps only cos 60° = 1/2 of the radius.
     let pal = [
         Mat4::identity(),
-        rigid_m(
-            Quat::from_unit_axis_angle(Vec3::unit_x(), 2.0 * PI / 3.0),
-            Vec3::zero(),
-        ),
+        rigid_m(Quat::from_unit_axis_angle(Vec3::unit_x(), 2.0 * PI / 3.0), Vec3::zero()),
     ];
     let [lp, _] = lbs1(&pal, p, n, inf);
     assert!((radius(lp) - 0.5).abs() < 1e-12);
@@ -308,22 +289,11 @@ fn dual_quat_from_rigid_concrete() {
     // T(1,2,3)·Rz(90°): (1,0,0) -> (0,1,0) -> (1,3,3).
     let m = translation3d(1.0, 2.0, 3.0) * homogeneous3d(rotation_z(FRAC_PI_2));
     let d = dual_quat_from_rigid(&m);
-    assert_close3(
-        d.transform_point(v3(1.0, 0.0, 0.0)),
-        v3(1.0, 3.0, 3.0),
-        1e-12,
-    );
+    assert_close3(d.transform_point(v3(1.0, 0.0, 0.0)), v3(1.0, 3.0, 3.0), 1e-12);
     assert_close3(d.translation(), v3(1.0, 2.0, 3.0), 1e-12);
     let mut out = [DualQuat::identity(); 2];
     let err = dual_quat_palette(&[m], &mut out).unwrap_err();
-    assert_eq!(
-        err,
-        Error::LengthMismatch {
-            what: "out",
-            expected: 1,
-            found: 2
-        }
-    );
+    assert_eq!(err, Error::LengthMismatch { what: "out", expected: 1, found: 2 });
     assert_eq!(out, [DualQuat::identity(); 2]);
 }
 
@@ -340,44 +310,17 @@ fn joint_index_out_of_range_names_vertex_and_slot() {
     let nor = [Vec3::unit_z(); 4];
     let infl = [ok, ok, bad, Influences::new([9, 9, 9, 9], [0.25; 4])];
     let sentinel = v3(7.0, 7.0, 7.0);
-    let expected = Error::JointIndexOutOfRange {
-        vertex: 2,
-        influence: 3,
-        joint: 3,
-    };
+    let expected = Error::JointIndexOutOfRange { vertex: 2, influence: 3, joint: 3 };
     let (mut op, mut on) = ([sentinel; 4], [sentinel; 4]);
-    assert_eq!(
-        skin_lbs(&pal, &pos, &nor, &infl, &mut op, &mut on),
-        Err(expected)
-    );
+    assert_eq!(skin_lbs(&pal, &pos, &nor, &infl, &mut op, &mut on), Err(expected));
     assert_eq!((op, on), ([sentinel; 4], [sentinel; 4]), "nothing written");
-    assert_eq!(
-        skin_dqs(&dq, &pos, &nor, &infl, &mut op, &mut on),
-        Err(expected)
-    );
+    assert_eq!(skin_dqs(&dq, &pos, &nor, &infl, &mut op, &mut on), Err(expected));
     assert_eq!((op, on), ([sentinel; 4], [sentinel; 4]), "nothing written");
     let msg = expected.to_string();
-    assert!(
-        msg.contains("vertex 2") && msg.contains("influence 3"),
-        "{msg}"
-    );
+    assert!(msg.contains("vertex 2") && msg.contains("influence 3"), "{msg}");
     // An empty palette rejects every vertex.
-    let err = skin_lbs(
-        &[],
-        &pos[..1],
-        &nor[..1],
-        &infl[..1],
-        &mut op[..1],
-        &mut on[..1],
-    );
-    assert_eq!(
-        err,
-        Err(Error::JointIndexOutOfRange {
-            vertex: 0,
-            influence: 0,
-            joint: 0
-        })
-    );
+    let err = skin_lbs(&[], &pos[..1], &nor[..1], &infl[..1], &mut op[..1], &mut on[..1]);
+    assert_eq!(err, Err(Error::JointIndexOutOfRange { vertex: 0, influence: 0, joint: 0 }));
 }
 
 #[test]
@@ -388,57 +331,21 @@ fn length_mismatches_are_reported_per_argument() {
     let pos = [v3(1.0, 2.0, 3.0); 3];
     let nor = [Vec3::unit_z(); 3];
     let sentinel = v3(7.0, 7.0, 7.0);
-    let mm = |what, found| {
-        Err(Error::LengthMismatch {
-            what,
-            expected: 3,
-            found,
-        })
-    };
+    let mm = |what, found| Err(Error::LengthMismatch { what, expected: 3, found });
     let (mut op, mut on) = ([sentinel; 3], [sentinel; 3]);
     let (mut op2, mut on2) = ([sentinel; 2], [sentinel; 2]);
-    assert_eq!(
-        skin_lbs(&pal, &pos, &nor[..2], &inf, &mut op, &mut on),
-        mm("normals", 2)
-    );
-    assert_eq!(
-        skin_lbs(&pal, &pos, &nor, &inf[..1], &mut op, &mut on),
-        mm("influences", 1)
-    );
-    assert_eq!(
-        skin_lbs(&pal, &pos, &nor, &inf, &mut op2, &mut on),
-        mm("out_positions", 2)
-    );
-    assert_eq!(
-        skin_lbs(&pal, &pos, &nor, &inf, &mut op, &mut on2),
-        mm("out_normals", 2)
-    );
-    assert_eq!(
-        skin_dqs(&dq, &pos, &nor[..2], &inf, &mut op, &mut on),
-        mm("normals", 2)
-    );
-    assert_eq!(
-        skin_dqs(&dq, &pos, &nor, &inf[..1], &mut op, &mut on),
-        mm("influences", 1)
-    );
-    assert_eq!(
-        skin_dqs(&dq, &pos, &nor, &inf, &mut op2, &mut on),
-        mm("out_positions", 2)
-    );
-    assert_eq!(
-        skin_dqs(&dq, &pos, &nor, &inf, &mut op, &mut on2),
-        mm("out_normals", 2)
-    );
-    assert_eq!(
-        (op, on, op2, on2),
-        ([sentinel; 3], [sentinel; 3], [sentinel; 2], [sentinel; 2])
-    );
+    assert_eq!(skin_lbs(&pal, &pos, &nor[..2], &inf, &mut op, &mut on), mm("normals", 2));
+    assert_eq!(skin_lbs(&pal, &pos, &nor, &inf[..1], &mut op, &mut on), mm("influences", 1));
+    assert_eq!(skin_lbs(&pal, &pos, &nor, &inf, &mut op2, &mut on), mm("out_positions", 2));
+    assert_eq!(skin_lbs(&pal, &pos, &nor, &inf, &mut op, &mut on2), mm("out_normals", 2));
+    assert_eq!(skin_dqs(&dq, &pos, &nor[..2], &inf, &mut op, &mut on), mm("normals", 2));
+    assert_eq!(skin_dqs(&dq, &pos, &nor, &inf[..1], &mut op, &mut on), mm("influences", 1));
+    assert_eq!(skin_dqs(&dq, &pos, &nor, &inf, &mut op2, &mut on), mm("out_positions", 2));
+    assert_eq!(skin_dqs(&dq, &pos, &nor, &inf, &mut op, &mut on2), mm("out_normals", 2));
+    assert_eq!((op, on, op2, on2), ([sentinel; 3], [sentinel; 3], [sentinel; 2], [sentinel; 2]));
     // Lengths are checked before joint indices.
     let bad = [Influences::single(5); 3];
-    assert_eq!(
-        skin_lbs(&pal, &pos, &nor[..1], &bad, &mut op, &mut on),
-        mm("normals", 1)
-    );
+    assert_eq!(skin_lbs(&pal, &pos, &nor[..1], &bad, &mut op, &mut on), mm("normals", 1));
     // Empty input is fine.
     skin_lbs(&pal, &[], &[], &[], &mut [], &mut []).unwrap();
     skin_dqs(&dq, &[], &[], &[], &mut [], &mut []).unwrap();
@@ -468,10 +375,7 @@ fn nan_weights_give_nan_without_panicking() {
 
 #[test]
 fn f32_instance() {
-    let pal = [
-        translation3d(2.0f32, 0.0, 0.0),
-        translation3d(0.0, 4.0, 0.0),
-    ];
+    let pal = [translation3d(2.0f32, 0.0, 0.0), translation3d(0.0, 4.0, 0.0)];
     let mut dq = [DualQuat::<f32>::identity(); 2];
     dual_quat_palette(&pal, &mut dq).unwrap();
     let inf = [Influences::new([0, 1, 0, 0], [0.5f32, 0.5, 0.0, 0.0])];

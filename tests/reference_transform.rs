@@ -41,11 +41,7 @@ fn rotation2d_90_takes_x_to_y_and_y_to_minus_x() {
     assert!(close2(r.mul_vec2(v2(1.0, 0.0)), v2(0.0, 1.0), EPS));
     assert!(close2(r.mul_vec2(v2(0.0, 1.0)), v2(-1.0, 0.0), EPS));
     // Negative angle is clockwise.
-    assert!(close2(
-        rotation2d(-FRAC_PI_2).mul_vec2(v2(1.0, 0.0)),
-        v2(0.0, -1.0),
-        EPS
-    ));
+    assert!(close2(rotation2d(-FRAC_PI_2).mul_vec2(v2(1.0, 0.0)), v2(0.0, -1.0), EPS));
     // 30°: (cos 30°, sin 30°).
     let p = rotation2d(FRAC_PI_6).mul_vec2(v2(2.0, 0.0));
     assert!(close2(p, v2(3f64.sqrt(), 1.0), EPS));
@@ -80,10 +76,7 @@ fn scale_stretch_and_shear_2d_values() {
 #[test]
 fn homogeneous_2d_layout_and_translation() {
     let a = Mat2::from_rows([[1.0, 2.0], [3.0, 4.0]]);
-    assert_eq!(
-        homogeneous2d(a).m,
-        [[1.0, 2.0, 0.0], [3.0, 4.0, 0.0], [0.0, 0.0, 1.0]]
-    );
+    assert_eq!(homogeneous2d(a).m, [[1.0, 2.0, 0.0], [3.0, 4.0, 0.0], [0.0, 0.0, 1.0]]);
     let t = translation2d(5.0, -7.0);
     assert_eq!(t.m, [[1.0, 0.0, 5.0], [0.0, 1.0, -7.0], [0.0, 0.0, 1.0]]);
     // Points move, directions do not.
@@ -91,27 +84,11 @@ fn homogeneous_2d_layout_and_translation() {
     assert_eq!(transform_direction2(&t, v2(1.0, 1.0)), v2(1.0, 1.0));
     // The homogeneous forms act like the linear ones.
     let p = v2(0.7, -1.3);
-    assert_eq!(
-        transform_point2(&shear2d_x_h(2.0), p),
-        shear2d_x(2.0).mul_vec2(p)
-    );
-    assert_eq!(
-        transform_point2(&shear2d_y_h(2.0), p),
-        shear2d_y(2.0).mul_vec2(p)
-    );
-    assert_eq!(
-        transform_point2(&stretch2d_h(2.0, 3.0), p),
-        stretch2d(2.0, 3.0).mul_vec2(p)
-    );
-    assert_eq!(
-        transform_point2(&scale2d_h(2.0), p),
-        scale2d(2.0).mul_vec2(p)
-    );
-    assert!(close2(
-        transform_point2(&rotation2d_h(FRAC_PI_2), v2(1.0, 0.0)),
-        v2(0.0, 1.0),
-        EPS
-    ));
+    assert_eq!(transform_point2(&shear2d_x_h(2.0), p), shear2d_x(2.0).mul_vec2(p));
+    assert_eq!(transform_point2(&shear2d_y_h(2.0), p), shear2d_y(2.0).mul_vec2(p));
+    assert_eq!(transform_point2(&stretch2d_h(2.0, 3.0), p), stretch2d(2.0, 3.0).mul_vec2(p));
+    assert_eq!(transform_point2(&scale2d_h(2.0), p), scale2d(2.0).mul_vec2(p));
+    assert!(close2(transform_point2(&rotation2d_h(FRAC_PI_2), v2(1.0, 0.0)), v2(0.0, 1.0), EPS));
 }
 
 #[test]
@@ -131,15 +108,7 @@ fn composition_2d_order_matters_concretely() {
 }
 
 fn mat3_2d() -> impl Strategy<Value = Mat3<f64>> {
-    (
-        -4.0f64..4.0,
-        -2.0f64..2.0,
-        0.2f64..3.0,
-        0.2f64..3.0,
-        -2.0f64..2.0,
-        -5.0f64..5.0,
-        -5.0f64..5.0,
-    )
+    (-4.0f64..4.0, -2.0f64..2.0, 0.2f64..3.0, 0.2f64..3.0, -2.0f64..2.0, -5.0f64..5.0, -5.0f64..5.0)
         .prop_map(|(th, kx, sx, sy, ky, tx, ty)| {
             translation2d(tx, ty)
                 * rotation2d_h(th)
@@ -178,48 +147,21 @@ proptest! {
 
 #[test]
 fn scale_stretch_and_shear_3d_values() {
-    assert_eq!(
-        scale3d(2.0).mul_vec3(v3(1.0, -2.0, 3.0)),
-        v3(2.0, -4.0, 6.0)
-    );
-    assert_eq!(
-        stretch3d(2.0, 3.0, 4.0).mul_vec3(v3(1.0, 1.0, 1.0)),
-        v3(2.0, 3.0, 4.0)
-    );
+    assert_eq!(scale3d(2.0).mul_vec3(v3(1.0, -2.0, 3.0)), v3(2.0, -4.0, 6.0));
+    assert_eq!(stretch3d(2.0, 3.0, 4.0).mul_vec3(v3(1.0, 1.0, 1.0)), v3(2.0, 3.0, 4.0));
     // Each factor `ab` adds `ab` times coordinate b to coordinate a.
     let s = shear3d(1.0, 2.0, 3.0, 4.0, 5.0, 6.0);
     assert_eq!(s.m, [[1.0, 1.0, 2.0], [3.0, 1.0, 4.0], [5.0, 6.0, 1.0]]);
     let p = v3(1.0, 10.0, 100.0);
-    assert_eq!(
-        s.mul_vec3(p),
-        v3(1.0 + 10.0 + 200.0, 3.0 + 10.0 + 400.0, 5.0 + 60.0 + 100.0)
-    );
+    assert_eq!(s.mul_vec3(p), v3(1.0 + 10.0 + 200.0, 3.0 + 10.0 + 400.0, 5.0 + 60.0 + 100.0));
     // Single-factor shears, one per entry.
     let o = 0.0;
-    assert_eq!(
-        shear3d(2.0, o, o, o, o, o).mul_vec3(p),
-        v3(21.0, 10.0, 100.0)
-    );
-    assert_eq!(
-        shear3d(o, 2.0, o, o, o, o).mul_vec3(p),
-        v3(201.0, 10.0, 100.0)
-    );
-    assert_eq!(
-        shear3d(o, o, 2.0, o, o, o).mul_vec3(p),
-        v3(1.0, 12.0, 100.0)
-    );
-    assert_eq!(
-        shear3d(o, o, o, 2.0, o, o).mul_vec3(p),
-        v3(1.0, 210.0, 100.0)
-    );
-    assert_eq!(
-        shear3d(o, o, o, o, 2.0, o).mul_vec3(p),
-        v3(1.0, 10.0, 102.0)
-    );
-    assert_eq!(
-        shear3d(o, o, o, o, o, 2.0).mul_vec3(p),
-        v3(1.0, 10.0, 120.0)
-    );
+    assert_eq!(shear3d(2.0, o, o, o, o, o).mul_vec3(p), v3(21.0, 10.0, 100.0));
+    assert_eq!(shear3d(o, 2.0, o, o, o, o).mul_vec3(p), v3(201.0, 10.0, 100.0));
+    assert_eq!(shear3d(o, o, 2.0, o, o, o).mul_vec3(p), v3(1.0, 12.0, 100.0));
+    assert_eq!(shear3d(o, o, o, 2.0, o, o).mul_vec3(p), v3(1.0, 210.0, 100.0));
+    assert_eq!(shear3d(o, o, o, o, 2.0, o).mul_vec3(p), v3(1.0, 10.0, 102.0));
+    assert_eq!(shear3d(o, o, o, o, o, 2.0).mul_vec3(p), v3(1.0, 10.0, 120.0));
     assert_eq!(shear3d(o, 5.0, o, o, o, o).determinant(), 1.0);
 }
 
@@ -242,20 +184,11 @@ fn affine_layout_and_parts() {
     // The origin goes to t; A p + t for points; A d for directions.
     assert_eq!(transform_point3(&m, v3(0.0, 0.0, 0.0)), t);
     assert_eq!(transform_point3(&m, v3(1.0, 0.0, 0.0)), v3(0.0, 2.0, 4.0));
-    assert_eq!(
-        transform_direction3(&m, v3(1.0, 0.0, 0.0)),
-        v3(1.0, 4.0, 7.0)
-    );
-    assert_eq!(
-        homogeneous3d(a),
-        affine_from_linear_translation(a, Vec3::zero())
-    );
+    assert_eq!(transform_direction3(&m, v3(1.0, 0.0, 0.0)), v3(1.0, 4.0, 7.0));
+    assert_eq!(homogeneous3d(a), affine_from_linear_translation(a, Vec3::zero()));
     let tr = translation3d(1.0, 2.0, 3.0);
     assert_eq!(transform_point3(&tr, v3(1.0, 1.0, 1.0)), v3(2.0, 3.0, 4.0));
-    assert_eq!(
-        transform_direction3(&tr, v3(1.0, 1.0, 1.0)),
-        v3(1.0, 1.0, 1.0)
-    );
+    assert_eq!(transform_direction3(&tr, v3(1.0, 1.0, 1.0)), v3(1.0, 1.0, 1.0));
     assert_eq!(affine_linear(&tr), Mat3::identity());
 }
 
@@ -403,31 +336,17 @@ fn inverses_concrete() {
     let m = translation3d(1.0, 2.0, 3.0) * homogeneous3d(rotation_z(FRAC_PI_2));
     for inv in [rigid_inverse(&m), affine_inverse(&m)] {
         assert_close3(transform_point3(&inv, v3(1.0, 2.0, 3.0)), Vec3::zero(), EPS);
-        assert_close3(
-            transform_point3(&inv, v3(1.0, 3.0, 3.0)),
-            v3(1.0, 0.0, 0.0),
-            EPS,
-        );
+        assert_close3(transform_point3(&inv, v3(1.0, 3.0, 3.0)), v3(1.0, 0.0, 0.0), EPS);
     }
     // General inverse of a stretch and translation: x' = 2x + 1.
     let m = translation3d(1.0, 0.0, 0.0) * homogeneous3d(stretch3d(2.0, 4.0, 0.5));
     let inv = affine_inverse(&m);
-    assert_close3(
-        transform_point3(&inv, v3(5.0, 4.0, 1.0)),
-        v3(2.0, 1.0, 2.0),
-        EPS,
-    );
+    assert_close3(transform_point3(&inv, v3(5.0, 4.0, 1.0)), v3(2.0, 1.0, 2.0), EPS);
     // The rigid fast path is wrong for scale (documented precondition).
     assert!(rigid_inverse(&m).max_abs_diff(&inv) > 0.1);
     // A singular linear part gives non-finite entries, no panic.
     let sing = homogeneous3d(stretch3d(1.0, 0.0, 1.0));
-    assert!(
-        affine_inverse(&sing)
-            .m
-            .iter()
-            .flatten()
-            .any(|v| !v.is_finite())
-    );
+    assert!(affine_inverse(&sing).m.iter().flatten().any(|v| !v.is_finite()));
 }
 
 #[test]
@@ -444,11 +363,7 @@ fn normal_under_non_uniform_scale_concrete() {
     assert!(transform_direction3(&m, n).dot(tangent).abs() > 0.5);
     // Not normalised, and translation is ignored.
     let mt = translation3d(5.0, 6.0, 7.0) * m;
-    assert_close3(
-        transform_normal3(&mt, v3(1.0, 0.0, 0.0)),
-        v3(0.5, 0.0, 0.0),
-        EPS,
-    );
+    assert_close3(transform_normal3(&mt, v3(1.0, 0.0, 0.0)), v3(0.5, 0.0, 0.0), EPS);
 }
 
 #[test]
@@ -457,17 +372,9 @@ fn trs_concrete() {
     // -> (1,4,3).
     let q = Quat::from_unit_axis_angle(Vec3::unit_z(), FRAC_PI_2);
     let m = trs_to_affine(v3(1.0, 2.0, 3.0), q, v3(2.0, 1.0, 1.0));
-    assert_close3(
-        transform_point3(&m, v3(1.0, 0.0, 0.0)),
-        v3(1.0, 4.0, 3.0),
-        EPS,
-    );
+    assert_close3(transform_point3(&m, v3(1.0, 0.0, 0.0)), v3(1.0, 4.0, 3.0), EPS);
     // (0,1,0) -> (0,1,0) -> (-1,0,0) -> (0,2,3).
-    assert_close3(
-        transform_point3(&m, v3(0.0, 1.0, 0.0)),
-        v3(0.0, 2.0, 3.0),
-        EPS,
-    );
+    assert_close3(transform_point3(&m, v3(0.0, 1.0, 0.0)), v3(0.0, 2.0, 3.0), EPS);
 }
 
 // ---------------------------------------------------------------- rotation-matrix checks
@@ -544,11 +451,5 @@ fn orthonormalize_concrete_and_degenerate() {
     let zero = Mat3::from_rows([[0.0; 3]; 3]);
     assert!(orthonormalize(&zero).m.iter().flatten().all(|v| v.is_nan()));
     let parallel = Mat3::from_rows([[1.0, 2.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 1.0]]);
-    assert!(
-        orthonormalize(&parallel)
-            .m
-            .iter()
-            .flatten()
-            .any(|v| v.is_nan())
-    );
+    assert!(orthonormalize(&parallel).m.iter().flatten().any(|v| v.is_nan()));
 }

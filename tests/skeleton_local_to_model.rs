@@ -37,7 +37,13 @@ fn parallel_chains(chains: usize, length: usize) -> Vec<u16> {
 /// Parents in an arbitrary parents-first order, with a few extra roots.
 fn random_parents(rng: &mut Rng, n: usize) -> Vec<u16> {
     (0..n)
-        .map(|j| if j == 0 || rng.next_u64() % 29 == 0 { NO_PARENT } else { (rng.next_u64() % j as u64) as u16 })
+        .map(|j| {
+            if j == 0 || rng.next_u64() % 29 == 0 {
+                NO_PARENT
+            } else {
+                (rng.next_u64() % j as u64) as u16
+            }
+        })
         .collect()
 }
 
@@ -104,7 +110,8 @@ fn run_single(k: Kernels, sk: &Skeleton<'_>, pose: &Soa<10>) -> Soa<12> {
 fn matches_the_reference_on_every_backend() {
     let mut rng = Rng(3);
     for (n, level) in [(1, true), (7, true), (64, true), (300, true), (64, false), (257, false)] {
-        let parents = if level { level_ordered_parents(&mut rng, n) } else { random_parents(&mut rng, n) };
+        let parents =
+            if level { level_ordered_parents(&mut rng, n) } else { random_parents(&mut rng, n) };
         let sk = Skeleton::new(&parents).unwrap();
         assert!(!level || sk.levels().is_some());
         let pose = random_pose(&mut rng, n);
@@ -125,7 +132,8 @@ fn consecutive_parents_take_the_loaded_path_and_match() {
         assert_eq!(sk.levels(), Some(length));
         let pose = random_pose(&mut rng, parents.len());
         let want = reference_models(&parents, &pose);
-        let scalar = run_single(Kernels::with_backend(quatlanes::Backend::Scalar).unwrap(), &sk, &pose);
+        let scalar =
+            run_single(Kernels::with_backend(quatlanes::Backend::Scalar).unwrap(), &sk, &pose);
         for k in every_backend_and_mode() {
             let got = run_single(k, &sk, &pose);
             assert!(max_error(&got, &want) < 2e-5, "{k:?}");
@@ -142,7 +150,11 @@ fn backends_are_bit_identical() {
     let scalar = Kernels::with_backend(quatlanes::Backend::Scalar).unwrap();
     for n in [0usize, 1, 2, 5, 17, 33, 49, 100] {
         for level in [true, false] {
-            let parents = if level || n == 0 { level_ordered_parents(&mut rng, n.max(1)) } else { random_parents(&mut rng, n) };
+            let parents = if level || n == 0 {
+                level_ordered_parents(&mut rng, n.max(1))
+            } else {
+                random_parents(&mut rng, n)
+            };
             let parents = &parents[..n.min(parents.len())];
             let sk = Skeleton::new(parents).unwrap();
             let pose = random_pose(&mut rng, n);
@@ -165,7 +177,12 @@ fn a_chain_checked_by_hand() {
     let pose = Soa::from_rows(&[row, row, row]);
     for k in every_backend_and_mode() {
         let m = run_single(k, &sk, &pose);
-        let t: Vec<[f32; 3]> = (0..3).map(|i| { let r = m.row(i); [r[9], r[10], r[11]] }).collect();
+        let t: Vec<[f32; 3]> = (0..3)
+            .map(|i| {
+                let r = m.row(i);
+                [r[9], r[10], r[11]]
+            })
+            .collect();
         let want = [[1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
         for (g, w) in t.iter().zip(want) {
             for (a, b) in g.iter().zip(w) {
@@ -231,9 +248,14 @@ fn crowd_matches_each_character_alone() {
         let mut first: Option<Soa<12>> = None;
         for k in every_backend_and_mode() {
             let mut out = Soa::<12>::nans(40 * characters);
-            CrowdLocalToModelJob { skeleton: &sk, characters, locals: trs(&crowd), models: out.affines_mut() }
-                .run_with(k)
-                .unwrap();
+            CrowdLocalToModelJob {
+                skeleton: &sk,
+                characters,
+                locals: trs(&crowd),
+                models: out.affines_mut(),
+            }
+            .run_with(k)
+            .unwrap();
             for (c, p) in poses.iter().enumerate() {
                 let want = reference_models(&parents, p);
                 let mut one = Soa::<12>::zeros(40);
@@ -262,9 +284,18 @@ fn crowd_matches_each_character_alone() {
 #[test]
 fn validation_errors() {
     // The skeleton: each kind of bad parent array.
-    assert_eq!(Skeleton::new(&[NO_PARENT, 2, 0]).unwrap_err(), Error::ParentNotBeforeChild { joint: 1, parent: 2 });
-    assert_eq!(Skeleton::new(&[NO_PARENT, 1]).unwrap_err(), Error::ParentNotBeforeChild { joint: 1, parent: 1 });
-    assert_eq!(Skeleton::new(&[NO_PARENT, 7]).unwrap_err(), Error::ParentOutOfRange { joint: 1, parent: 7 });
+    assert_eq!(
+        Skeleton::new(&[NO_PARENT, 2, 0]).unwrap_err(),
+        Error::ParentNotBeforeChild { joint: 1, parent: 2 }
+    );
+    assert_eq!(
+        Skeleton::new(&[NO_PARENT, 1]).unwrap_err(),
+        Error::ParentNotBeforeChild { joint: 1, parent: 1 }
+    );
+    assert_eq!(
+        Skeleton::new(&[NO_PARENT, 7]).unwrap_err(),
+        Error::ParentOutOfRange { joint: 1, parent: 7 }
+    );
     let too_many = vec![NO_PARENT; quatlanes::skeleton::MAX_JOINTS + 1];
     assert_eq!(Skeleton::new(&too_many).unwrap_err(), Error::TooManyJoints { count: 65_536 });
     let max = vec![NO_PARENT; quatlanes::skeleton::MAX_JOINTS];
@@ -293,9 +324,14 @@ fn validation_errors() {
     assert!(matches!(job.run(), Err(Error::InvalidArgument { .. })));
     assert!(out.c.iter().flatten().all(|v| v.is_nan()));
     let mut crowd_out = Soa::<12>::nans(3);
-    let err = CrowdLocalToModelJob { skeleton: &sk, characters: 2, locals: trs(&three), models: crowd_out.affines_mut() }
-        .run()
-        .unwrap_err();
+    let err = CrowdLocalToModelJob {
+        skeleton: &sk,
+        characters: 2,
+        locals: trs(&three),
+        models: crowd_out.affines_mut(),
+    }
+    .run()
+    .unwrap_err();
     assert!(matches!(err, Error::LengthMismatch { what: "locals", expected: 4, found: 3 }));
 }
 
@@ -307,5 +343,16 @@ fn level_order_is_detected_and_computed() {
     let dfs = [NO_PARENT, 0, 1, 0, 3];
     let order = Skeleton::new(&dfs).unwrap().level_order();
     assert_eq!(order, vec![0, 1, 3, 2, 4]);
-    let _ = TrsMut::new(&mut [], &mut [], &mut [], &mut [], &mut [], &mut [], &mut [], &mut [], &mut [], &mut []);
+    let _ = TrsMut::new(
+        &mut [],
+        &mut [],
+        &mut [],
+        &mut [],
+        &mut [],
+        &mut [],
+        &mut [],
+        &mut [],
+        &mut [],
+        &mut [],
+    );
 }

@@ -8,7 +8,8 @@ use common::soa::{LENGTHS, Rng, Soa, assert_bit_identical, every_backend, every_
 use proptest::prelude::*;
 use quatlanes::reference::{self, DualQuat, Influences, Mat4, Quat, Vec3};
 use quatlanes::skeleton::{
-    DqsJob, DualQuatPaletteJob, LbsJob, PaletteDualQuat, PaletteMatrix, SkinningPaletteJob, Strided, StridedMut,
+    DqsJob, DualQuatPaletteJob, LbsJob, PaletteDualQuat, PaletteMatrix, SkinningPaletteJob,
+    Strided, StridedMut,
 };
 use quatlanes::{Backend, Error, Kernels, Mode, Vec3s};
 
@@ -35,7 +36,12 @@ fn record_of(m: &Mat4<f64>) -> PaletteMatrix {
 
 fn mat_of(r: &PaletteMatrix) -> Mat4<f64> {
     let a = r.affine().map(f64::from);
-    Mat4::from_cols([[a[0], a[1], a[2], 0.0], [a[3], a[4], a[5], 0.0], [a[6], a[7], a[8], 0.0], [a[9], a[10], a[11], 1.0]])
+    Mat4::from_cols([
+        [a[0], a[1], a[2], 0.0],
+        [a[3], a[4], a[5], 0.0],
+        [a[6], a[7], a[8], 0.0],
+        [a[9], a[10], a[11], 1.0],
+    ])
 }
 
 fn dq_record(d: &DualQuat<f64>) -> PaletteDualQuat {
@@ -43,7 +49,10 @@ fn dq_record(d: &DualQuat<f64>) -> PaletteDualQuat {
 }
 
 fn dq_of(r: &PaletteDualQuat) -> DualQuat<f64> {
-    DualQuat::new(Quat::from_xyzw(r.real().map(f64::from)), Quat::from_xyzw(r.dual().map(f64::from)))
+    DualQuat::new(
+        Quat::from_xyzw(r.real().map(f64::from)),
+        Quat::from_xyzw(r.dual().map(f64::from)),
+    )
 }
 
 /// Rigid palette matrices: random rotations, translations within ±10.
@@ -68,7 +77,8 @@ fn general_palette(rng: &mut Rng, n: usize) -> Vec<PaletteMatrix> {
         .map(|_| {
             let q = rng.unit_quat();
             let t = [0; 3].map(|_| rng.uniform(-10.0, 10.0));
-            let s = [0; 3].map(|_| rng.uniform(0.3, 3.0) * if rng.next_u64() % 5 == 0 { -1.0 } else { 1.0 });
+            let s = [0; 3]
+                .map(|_| rng.uniform(0.3, 3.0) * if rng.next_u64() % 5 == 0 { -1.0 } else { 1.0 });
             record_of(&reference::trs_to_affine(
                 Vec3::new(t[0], t[1], t[2]),
                 Quat::from_xyzw(q),
@@ -95,14 +105,17 @@ impl Mesh {
             let l = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt().max(1e-3);
             [(q[0] / l) as f32, (q[1] / l) as f32, (q[2] / l) as f32]
         };
-        let pos: Vec<[f32; 3]> = (0..n).map(|_| [0; 3].map(|_| rng.uniform(-10.0, 10.0) as f32)).collect();
+        let pos: Vec<[f32; 3]> =
+            (0..n).map(|_| [0; 3].map(|_| rng.uniform(-10.0, 10.0) as f32)).collect();
         let nrm: Vec<[f32; 3]> = (0..n).map(|_| unit(rng)).collect();
         let tan: Vec<[f32; 3]> = (0..n).map(|_| unit(rng)).collect();
         Mesh {
             pos: Soa::from_rows(&pos),
             nrm: Soa::from_rows(&nrm),
             tan: Soa::from_rows(&tan),
-            joints: core::array::from_fn(|_| (0..n).map(|_| (rng.next_u64() % joints as u64) as u16).collect()),
+            joints: core::array::from_fn(|_| {
+                (0..n).map(|_| (rng.next_u64() % joints as u64) as u16).collect()
+            }),
             raw: core::array::from_fn(|_| (0..n).map(|_| rng.uniform(0.01, 1.0)).collect()),
         }
     }
@@ -141,15 +154,21 @@ fn run_lbs<const K: usize>(
     let n = mesh.len();
     let mut out = [Soa::<3>::nans(n), Soa::<3>::nans(n), Soa::<3>::nans(n)];
     let [op, on, ot] = &mut out;
-    let mut job = LbsJob::new(palette, mesh.joints::<K>(), refs(w), mesh.pos.vec3s(), op.vec3s_mut())
-        .with_normals(mesh.nrm.vec3s(), on.vec3s_mut())
-        .with_tangents(mesh.tan.vec3s(), ot.vec3s_mut());
+    let mut job =
+        LbsJob::new(palette, mesh.joints::<K>(), refs(w), mesh.pos.vec3s(), op.vec3s_mut())
+            .with_normals(mesh.nrm.vec3s(), on.vec3s_mut())
+            .with_tangents(mesh.tan.vec3s(), ot.vec3s_mut());
     job.normal_palette = normal_palette;
     job.run_with(k).unwrap();
     out
 }
 
-fn run_dqs<const K: usize>(k: Kernels, palette: &[PaletteDualQuat], mesh: &Mesh, w: &[Vec<f32>; K]) -> Out {
+fn run_dqs<const K: usize>(
+    k: Kernels,
+    palette: &[PaletteDualQuat],
+    mesh: &Mesh,
+    w: &[Vec<f32>; K],
+) -> Out {
     let n = mesh.len();
     let mut out = [Soa::<3>::nans(n), Soa::<3>::nans(n), Soa::<3>::nans(n)];
     let [op, on, ot] = &mut out;
@@ -190,7 +209,12 @@ fn ref_lbs<const K: usize>(palette: &[PaletteMatrix], mesh: &Mesh, w: &[Vec<f32>
     let n = mesh.len();
     let pos: Vec<Vec3<f64>> = (0..n).map(|i| v3(&mesh.pos, i)).collect();
     let nrm: Vec<Vec3<f64>> = (0..n).map(|i| v3(&mesh.nrm, i)).collect();
-    let mut out = RefOut { pos: vec![Vec3::zero(); n], nrm: vec![Vec3::zero(); n], tan: vec![Vec3::zero(); n], scale: vec![[0.0; 3]; n] };
+    let mut out = RefOut {
+        pos: vec![Vec3::zero(); n],
+        nrm: vec![Vec3::zero(); n],
+        tan: vec![Vec3::zero(); n],
+        scale: vec![[0.0; 3]; n],
+    };
     for g in (0..K).step_by(4) {
         let inf: Vec<Influences<f64>> = (0..n)
             .map(|v| {
@@ -219,7 +243,9 @@ fn ref_lbs<const K: usize>(palette: &[PaletteMatrix], mesh: &Mesh, w: &[Vec<f32>
             let wk = f64::from(w[k][v]);
             out.tan[v] = out.tan[v] + reference::transform_direction3(m, t) * wk;
             let nm = reference::normal_matrix(&reference::affine_linear(m));
-            let nmax = (0..3).flat_map(|r| (0..3).map(move |c| (r, c))).fold(0.0f64, |a, (r, c)| a.max(nm.m[r][c].abs()));
+            let nmax = (0..3)
+                .flat_map(|r| (0..3).map(move |c| (r, c)))
+                .fold(0.0f64, |a, (r, c)| a.max(nm.m[r][c].abs()));
             let s = &mut out.scale[v];
             s[0] += wk.abs() * (max_abs(m) * l1(pos[v]) + l1(reference::affine_translation(m)));
             s[1] += wk.abs() * nmax * l1(nrm[v]);
@@ -232,7 +258,11 @@ fn ref_lbs<const K: usize>(palette: &[PaletteMatrix], mesh: &Mesh, w: &[Vec<f32>
 /// The reference DQS for `K` slots, written from the reference's dual-quaternion operations
 /// exactly as `skin_dqs` does it for four (checked against `skin_dqs` for `K ≤ 4`). Also
 /// flags vertices whose antipodality decision is ambiguous (`|pivot · σₖ| < 1e-5`).
-fn ref_dqs<const K: usize>(palette: &[PaletteDualQuat], mesh: &Mesh, w: &[Vec<f32>; K]) -> (RefOut, Vec<bool>) {
+fn ref_dqs<const K: usize>(
+    palette: &[PaletteDualQuat],
+    mesh: &Mesh,
+    w: &[Vec<f32>; K],
+) -> (RefOut, Vec<bool>) {
     let pal: Vec<DualQuat<f64>> = palette.iter().map(dq_of).collect();
     let n = mesh.len();
     let mut out = RefOut { pos: vec![], nrm: vec![], tan: vec![], scale: vec![] };
@@ -313,7 +343,10 @@ fn normal_palette_of(k: Kernels, palette: &[PaletteMatrix]) -> Vec<PaletteMatrix
         .with_normal_palette(&mut np)
         .run_with(k)
         .unwrap();
-    assert_eq!(pal.iter().map(|r| r.affine().map(|x| x + 0.0)).collect::<Vec<_>>(), palette.iter().map(|r| r.affine()).collect::<Vec<_>>());
+    assert_eq!(
+        pal.iter().map(|r| r.affine().map(|x| x + 0.0)).collect::<Vec<_>>(),
+        palette.iter().map(|r| r.affine()).collect::<Vec<_>>()
+    );
     np
 }
 
@@ -441,7 +474,15 @@ fn accuracy_over_a_million_vertices() {
             "{:>8} {:?}: LBS rigid {:.2e} {:.2e} {:.2e} | LBS general + normal palette {:.2e} {:.2e} {:.2e} | DQS {:.2e} {:.2e} {:.2e} (skipped {} ambiguous)",
             k.backend().name(),
             k.precision(),
-            e1[0], e1[1], e1[2], e2[0], e2[1], e2[2], e3[0], e3[1], e3[2],
+            e1[0],
+            e1[1],
+            e1[2],
+            e2[0],
+            e2[1],
+            e2[2],
+            e3[0],
+            e3[1],
+            e3[2],
             amb.iter().filter(|a| **a).count()
         );
         assert!(e1.iter().chain(&e2).all(|e| *e <= LBS_BOUND), "{k:?}");
@@ -463,7 +504,8 @@ fn palette_jobs_match_the_reference() {
         reference::skinning_palette(&mf, &bf, &mut want).unwrap();
         let rigid = rigid_palette(&mut rng, n);
         let mut want_dq = vec![DualQuat::identity(); n];
-        reference::dual_quat_palette(&rigid.iter().map(mat_of).collect::<Vec<_>>(), &mut want_dq).unwrap();
+        reference::dual_quat_palette(&rigid.iter().map(mat_of).collect::<Vec<_>>(), &mut want_dq)
+            .unwrap();
         for k in every_backend_and_mode() {
             let mut pal = vec![PaletteMatrix([f32::NAN; 16]); n];
             let mut np = vec![PaletteMatrix([f32::NAN; 16]); n];
@@ -473,7 +515,8 @@ fn palette_jobs_match_the_reference() {
                 .unwrap();
             for j in 0..n {
                 assert_eq!(&pal[j].0[12..], &[0.0; 4], "spare entries");
-                let scale = max_abs(&mf[j]).max(reference::affine_translation(&mf[j]).length() + 1.0)
+                let scale = max_abs(&mf[j])
+                    .max(reference::affine_translation(&mf[j]).length() + 1.0)
                     * max_abs(&bf[j]).max(reference::affine_translation(&bf[j]).length() + 1.0);
                 let e = mat_of(&pal[j]).max_abs_diff(&want[j]) / scale;
                 assert!(e <= 2e-7, "{k:?} palette {j}: {e:e}");
@@ -504,7 +547,10 @@ fn dqs_from_the_matrix_palette() {
     let mesh = Mesh::random(&mut rng, 500, 30);
     let w = mesh.weights::<4>();
     let rigid = rigid_palette(&mut rng, 30);
-    let exact = rigid.iter().map(|r| dq_record(&reference::dual_quat_from_rigid(&mat_of(r)))).collect::<Vec<_>>();
+    let exact = rigid
+        .iter()
+        .map(|r| dq_record(&reference::dual_quat_from_rigid(&mat_of(r))))
+        .collect::<Vec<_>>();
     let (want, amb) = ref_dqs(&exact, &mesh, &w);
     for k in every_backend_and_mode() {
         let dq = dq_palette_of(k, &rigid);
@@ -525,13 +571,21 @@ fn check_bits<const K: usize>(rng: &mut Rng, n: usize) {
     let scalar = Kernels::with_backend(Backend::Scalar).unwrap();
     let np = normal_palette_of(scalar, &general);
     let dq = dq_palette_of(scalar, &rigid);
-    let want = [run_lbs(scalar, &rigid, None, &mesh, &w), run_lbs(scalar, &general, Some(&np), &mesh, &w), run_dqs(scalar, &dq, &mesh, &w)];
+    let want = [
+        run_lbs(scalar, &rigid, None, &mesh, &w),
+        run_lbs(scalar, &general, Some(&np), &mesh, &w),
+        run_dqs(scalar, &dq, &mesh, &w),
+    ];
     for k in every_backend() {
         let np_k = normal_palette_of(k, &general);
         assert_eq!(np_k, np, "{k:?} normal palette n={joints}");
         let dq_k = dq_palette_of(k, &rigid);
         assert_eq!(dq_k, dq, "{k:?} dq palette n={joints}");
-        let got = [run_lbs(k, &rigid, None, &mesh, &w), run_lbs(k, &general, Some(&np), &mesh, &w), run_dqs(k, &dq, &mesh, &w)];
+        let got = [
+            run_lbs(k, &rigid, None, &mesh, &w),
+            run_lbs(k, &general, Some(&np), &mesh, &w),
+            run_dqs(k, &dq, &mesh, &w),
+        ];
         for (job, (g, w)) in ["lbs", "lbs+np", "dqs"].iter().zip(got.iter().zip(&want)) {
             for (o, (g, w)) in g.iter().zip(w).enumerate() {
                 assert_bit_identical(g, w, &format!("{k:?} {job} K={K} n={n} output {o}"));
@@ -592,7 +646,11 @@ fn a_vertex_does_not_depend_on_its_position_in_the_batch() {
 fn one_influence_is_the_joint_transform() {
     // Joint 1: 90° about z, then translate (1, 2, 3). (1, 0, 0) ↦ (1, 3, 3).
     let h = core::f64::consts::FRAC_1_SQRT_2;
-    let m = reference::trs_to_affine(Vec3::new(1.0, 2.0, 3.0), Quat::new(h, 0.0, 0.0, h), Vec3::new(1.0, 1.0, 1.0));
+    let m = reference::trs_to_affine(
+        Vec3::new(1.0, 2.0, 3.0),
+        Quat::new(h, 0.0, 0.0, h),
+        Vec3::new(1.0, 1.0, 1.0),
+    );
     let palette = [PaletteMatrix::IDENTITY, record_of(&m)];
     let dq = ref_dq_palette(&palette);
     let pos = Soa::from_rows(&[[1.0f32, 0.0, 0.0]]);
@@ -600,13 +658,25 @@ fn one_influence_is_the_joint_transform() {
     let w = [1.0f32];
     for k in every_backend_and_mode() {
         let mut out = Soa::<3>::nans(1);
-        LbsJob::new(&palette, [&j[..]], [&w[..]], pos.vec3s(), out.vec3s_mut()).run_with(k).unwrap();
+        LbsJob::new(&palette, [&j[..]], [&w[..]], pos.vec3s(), out.vec3s_mut())
+            .run_with(k)
+            .unwrap();
         let got = out.row(0);
-        assert!((got[0] - 1.0).abs() < 1e-6 && (got[1] - 3.0).abs() < 1e-6 && (got[2] - 3.0).abs() < 1e-6, "{k:?} {got:?}");
+        assert!(
+            (got[0] - 1.0).abs() < 1e-6
+                && (got[1] - 3.0).abs() < 1e-6
+                && (got[2] - 3.0).abs() < 1e-6,
+            "{k:?} {got:?}"
+        );
         let mut out = Soa::<3>::nans(1);
         DqsJob::new(&dq, [&j[..]], [&w[..]], pos.vec3s(), out.vec3s_mut()).run_with(k).unwrap();
         let got = out.row(0);
-        assert!((got[0] - 1.0).abs() < 1e-6 && (got[1] - 3.0).abs() < 1e-6 && (got[2] - 3.0).abs() < 1e-6, "{k:?} {got:?}");
+        assert!(
+            (got[0] - 1.0).abs() < 1e-6
+                && (got[1] - 3.0).abs() < 1e-6
+                && (got[2] - 3.0).abs() < 1e-6,
+            "{k:?} {got:?}"
+        );
     }
 }
 
@@ -616,13 +686,19 @@ fn one_influence_is_the_joint_transform() {
 #[test]
 fn candy_wrapper() {
     let angle = 170f64.to_radians();
-    let twist = reference::trs_to_affine(Vec3::zero(), Quat::from_axis_angle(Vec3::new(1.0, 0.0, 0.0), angle), Vec3::new(1.0, 1.0, 1.0));
+    let twist = reference::trs_to_affine(
+        Vec3::zero(),
+        Quat::from_axis_angle(Vec3::new(1.0, 0.0, 0.0), angle),
+        Vec3::new(1.0, 1.0, 1.0),
+    );
     let palette = [PaletteMatrix::IDENTITY, record_of(&twist)];
     let dq = dq_palette_of(Kernels::new(), &palette);
-    let rows: Vec<[f32; 3]> = (0..24).map(|i| {
-        let a = i as f32 * core::f32::consts::TAU / 24.0;
-        [0.5, a.cos(), a.sin()]
-    }).collect();
+    let rows: Vec<[f32; 3]> = (0..24)
+        .map(|i| {
+            let a = i as f32 * core::f32::consts::TAU / 24.0;
+            [0.5, a.cos(), a.sin()]
+        })
+        .collect();
     let pos = Soa::from_rows(&rows);
     let (j0, j1) = (vec![0u16; 24], vec![1u16; 24]);
     let half = vec![0.5f32; 24];
@@ -632,12 +708,25 @@ fn candy_wrapper() {
             (r[1] * r[1] + r[2] * r[2]).sqrt()
         };
         let mut lbs = Soa::<3>::nans(24);
-        LbsJob::new(&palette, [&j0[..], &j1[..]], [&half[..], &half[..]], pos.vec3s(), lbs.vec3s_mut()).run_with(k).unwrap();
+        LbsJob::new(
+            &palette,
+            [&j0[..], &j1[..]],
+            [&half[..], &half[..]],
+            pos.vec3s(),
+            lbs.vec3s_mut(),
+        )
+        .run_with(k)
+        .unwrap();
         let mut dqs = Soa::<3>::nans(24);
-        DqsJob::new(&dq, [&j0[..], &j1[..]], [&half[..], &half[..]], pos.vec3s(), dqs.vec3s_mut()).run_with(k).unwrap();
+        DqsJob::new(&dq, [&j0[..], &j1[..]], [&half[..], &half[..]], pos.vec3s(), dqs.vec3s_mut())
+            .run_with(k)
+            .unwrap();
         for i in 0..24 {
             let (rl, rd) = (radius(&lbs, i), radius(&dqs, i));
-            assert!((f64::from(rl) - (angle / 2.0).cos().abs()).abs() < 1e-5, "{k:?} LBS radius {rl}");
+            assert!(
+                (f64::from(rl) - (angle / 2.0).cos().abs()).abs() < 1e-5,
+                "{k:?} LBS radius {rl}"
+            );
             assert!((rd - 1.0).abs() < 1e-5, "{k:?} DQS radius {rd}");
             assert!((lbs.row(i)[0] - 0.5).abs() < 1e-6 && (dqs.row(i)[0] - 0.5).abs() < 1e-6);
         }
@@ -648,7 +737,11 @@ fn candy_wrapper() {
 /// the weights.
 #[test]
 fn antipodal_records_blend_to_the_same_transform() {
-    let m = reference::trs_to_affine(Vec3::new(1.0, -2.0, 0.5), Quat::from_axis_angle(Vec3::new(0.0, 1.0, 0.0), 2.0), Vec3::new(1.0, 1.0, 1.0));
+    let m = reference::trs_to_affine(
+        Vec3::new(1.0, -2.0, 0.5),
+        Quat::from_axis_angle(Vec3::new(0.0, 1.0, 0.0), 2.0),
+        Vec3::new(1.0, 1.0, 1.0),
+    );
     let d = reference::dual_quat_from_rigid(&m);
     let palette = [dq_record(&d), dq_record(&-d)];
     let pos = Soa::from_rows(&[[1.0f32, 2.0, 3.0]; 3]);
@@ -657,7 +750,9 @@ fn antipodal_records_blend_to_the_same_transform() {
     let (w0, w1) = (vec![0.3f32, 0.5, 0.9], vec![0.7f32, 0.5, 0.1]);
     for k in every_backend_and_mode() {
         let mut out = Soa::<3>::nans(3);
-        DqsJob::new(&palette, [&j0[..], &j1[..]], [&w0[..], &w1[..]], pos.vec3s(), out.vec3s_mut()).run_with(k).unwrap();
+        DqsJob::new(&palette, [&j0[..], &j1[..]], [&w0[..], &w1[..]], pos.vec3s(), out.vec3s_mut())
+            .run_with(k)
+            .unwrap();
         for i in 0..3 {
             assert!(v3(&out, i).max_abs_diff(want) < 1e-5, "{k:?} {i}: {:?}", out.row(i));
         }
@@ -681,7 +776,11 @@ fn nan_weights_give_nan_outputs() {
                 for o in &out {
                     let nan = o.row(v).iter().all(|x| x.is_nan());
                     let fin = o.row(v).iter().all(|x| x.is_finite());
-                    assert!(if bad.contains(&v) { nan } else { fin }, "{k:?} vertex {v}: {:?}", o.row(v));
+                    assert!(
+                        if bad.contains(&v) { nan } else { fin },
+                        "{k:?} vertex {v}: {:?}",
+                        o.row(v)
+                    );
                 }
             }
         }
@@ -696,7 +795,9 @@ fn zero_weights_give_nan_in_dqs_and_zero_in_lbs() {
     let (j, w) = ([0u16], [0.0f32]);
     for k in every_backend_and_mode() {
         let mut out = Soa::<3>::nans(1);
-        LbsJob::new(&palette, [&j[..]], [&w[..]], pos.vec3s(), out.vec3s_mut()).run_with(k).unwrap();
+        LbsJob::new(&palette, [&j[..]], [&w[..]], pos.vec3s(), out.vec3s_mut())
+            .run_with(k)
+            .unwrap();
         assert_eq!(out.row(0), [0.0; 3]);
         let mut out = Soa::<3>::zeros(1);
         DqsJob::new(&dq, [&j[..]], [&w[..]], pos.vec3s(), out.vec3s_mut()).run_with(k).unwrap();
@@ -725,7 +826,8 @@ fn strided_streams_give_the_same_bits_as_soa() {
     }
     for k in every_backend_and_mode() {
         for dqs in [false, true] {
-            let want = if dqs { run_dqs(k, &dq, &mesh, &w) } else { run_lbs(k, &rigid, None, &mesh, &w) };
+            let want =
+                if dqs { run_dqs(k, &dq, &mesh, &w) } else { run_lbs(k, &rigid, None, &mesh, &w) };
             let mut ob = vec![f32::NAN; n * stride];
             {
                 let [op, on, ot] = StridedMut::interleaved(&mut ob, stride, n, [0, 3, 6]).unwrap();
@@ -745,8 +847,13 @@ fn strided_streams_give_the_same_bits_as_soa() {
                 }
             }
             for (o, want) in want.iter().enumerate() {
-                let got: Vec<[f32; 3]> = (0..n).map(|v| ob[v * stride + 3 * o..][..3].try_into().unwrap()).collect();
-                assert_bit_identical(&Soa::from_rows(&got), want, &format!("{k:?} dqs={dqs} output {o}"));
+                let got: Vec<[f32; 3]> =
+                    (0..n).map(|v| ob[v * stride + 3 * o..][..3].try_into().unwrap()).collect();
+                assert_bit_identical(
+                    &Soa::from_rows(&got),
+                    want,
+                    &format!("{k:?} dqs={dqs} output {o}"),
+                );
             }
             for v in 0..n {
                 assert!(ob[v * stride + 9].is_nan(), "padding written");
@@ -758,8 +865,11 @@ fn strided_streams_give_the_same_bits_as_soa() {
 #[test]
 fn strided_layout_errors() {
     let mut data = vec![0.0f32; 30];
-    let bad_stride = Error::InvalidArgument { what: "a strided vertex stream needs a stride of at least 3 floats" };
-    let past_end = Error::InvalidArgument { what: "a strided vertex stream runs past the end of its data" };
+    let bad_stride = Error::InvalidArgument {
+        what: "a strided vertex stream needs a stride of at least 3 floats",
+    };
+    let past_end =
+        Error::InvalidArgument { what: "a strided vertex stream runs past the end of its data" };
     assert_eq!(Strided::new(&data, 0, 2, 5).unwrap_err(), bad_stride);
     assert_eq!(Strided::new(&data, 0, 10, 4).unwrap_err(), past_end);
     assert_eq!(Strided::new(&data, 8, 10, 3).unwrap_err(), past_end);
@@ -837,8 +947,14 @@ fn error_out_positions_length() {
     let s = setup();
     let (j, w) = jw(&s);
     let mut out = Soa::<3>::nans(4);
-    assert_eq!(LbsJob::new(&s.palette, j, w, s.pos.vec3s(), out.vec3s_mut()).run(), Err(lm("out_positions", 5, 4)));
-    assert_eq!(DqsJob::new(&s.dq, j, w, s.pos.vec3s(), out.vec3s_mut()).run(), Err(lm("out_positions", 5, 4)));
+    assert_eq!(
+        LbsJob::new(&s.palette, j, w, s.pos.vec3s(), out.vec3s_mut()).run(),
+        Err(lm("out_positions", 5, 4))
+    );
+    assert_eq!(
+        DqsJob::new(&s.dq, j, w, s.pos.vec3s(), out.vec3s_mut()).run(),
+        Err(lm("out_positions", 5, 4))
+    );
     assert!(out.c.iter().flatten().all(|x| x.is_nan()));
 }
 
@@ -848,10 +964,14 @@ fn error_normals_length() {
     let (j, w) = jw(&s);
     let mut on = Soa::<3>::nans(5);
     expect_err(lm("normals", 5, 4), |o| {
-        LbsJob::new(&s.palette, j, w, s.pos.vec3s(), o).with_normals(s.short.vec3s(), on.vec3s_mut()).run()
+        LbsJob::new(&s.palette, j, w, s.pos.vec3s(), o)
+            .with_normals(s.short.vec3s(), on.vec3s_mut())
+            .run()
     });
     expect_err(lm("normals", 5, 4), |o| {
-        DqsJob::new(&s.dq, j, w, s.pos.vec3s(), o).with_normals(s.short.vec3s(), on.vec3s_mut()).run()
+        DqsJob::new(&s.dq, j, w, s.pos.vec3s(), o)
+            .with_normals(s.short.vec3s(), on.vec3s_mut())
+            .run()
     });
 }
 
@@ -861,7 +981,9 @@ fn error_out_normals_length() {
     let (j, w) = jw(&s);
     let mut on = Soa::<3>::nans(4);
     expect_err(lm("out_normals", 5, 4), |o| {
-        LbsJob::new(&s.palette, j, w, s.pos.vec3s(), o).with_normals(s.pos.vec3s(), on.vec3s_mut()).run()
+        LbsJob::new(&s.palette, j, w, s.pos.vec3s(), o)
+            .with_normals(s.pos.vec3s(), on.vec3s_mut())
+            .run()
     });
     expect_err(lm("out_normals", 5, 4), |o| {
         DqsJob::new(&s.dq, j, w, s.pos.vec3s(), o).with_normals(s.pos.vec3s(), on.vec3s_mut()).run()
@@ -874,10 +996,14 @@ fn error_tangents_length() {
     let (j, w) = jw(&s);
     let mut ot = Soa::<3>::nans(5);
     expect_err(lm("tangents", 5, 4), |o| {
-        LbsJob::new(&s.palette, j, w, s.pos.vec3s(), o).with_tangents(s.short.vec3s(), ot.vec3s_mut()).run()
+        LbsJob::new(&s.palette, j, w, s.pos.vec3s(), o)
+            .with_tangents(s.short.vec3s(), ot.vec3s_mut())
+            .run()
     });
     expect_err(lm("tangents", 5, 4), |o| {
-        DqsJob::new(&s.dq, j, w, s.pos.vec3s(), o).with_tangents(s.short.vec3s(), ot.vec3s_mut()).run()
+        DqsJob::new(&s.dq, j, w, s.pos.vec3s(), o)
+            .with_tangents(s.short.vec3s(), ot.vec3s_mut())
+            .run()
     });
 }
 
@@ -887,10 +1013,14 @@ fn error_out_tangents_length() {
     let (j, w) = jw(&s);
     let mut ot = Soa::<3>::nans(4);
     expect_err(lm("out_tangents", 5, 4), |o| {
-        LbsJob::new(&s.palette, j, w, s.pos.vec3s(), o).with_tangents(s.pos.vec3s(), ot.vec3s_mut()).run()
+        LbsJob::new(&s.palette, j, w, s.pos.vec3s(), o)
+            .with_tangents(s.pos.vec3s(), ot.vec3s_mut())
+            .run()
     });
     expect_err(lm("out_tangents", 5, 4), |o| {
-        DqsJob::new(&s.dq, j, w, s.pos.vec3s(), o).with_tangents(s.pos.vec3s(), ot.vec3s_mut()).run()
+        DqsJob::new(&s.dq, j, w, s.pos.vec3s(), o)
+            .with_tangents(s.pos.vec3s(), ot.vec3s_mut())
+            .run()
     });
 }
 
@@ -937,7 +1067,10 @@ fn error_joint_index_out_of_range() {
     expect_err(err, |o| DqsJob::new(&[], j, w, s.pos.vec3s(), o).run());
     // Lengths are checked before indices.
     let mut out = Soa::<3>::nans(4);
-    assert_eq!(LbsJob::new(&s.palette, j, w, s.pos.vec3s(), out.vec3s_mut()).run(), Err(lm("out_positions", 5, 4)));
+    assert_eq!(
+        LbsJob::new(&s.palette, j, w, s.pos.vec3s(), out.vec3s_mut()).run(),
+        Err(lm("out_positions", 5, 4))
+    );
 }
 
 #[test]
@@ -947,10 +1080,18 @@ fn error_skinning_palette_lengths() {
     let nan = PaletteMatrix([f32::NAN; 16]);
     let (mut p4, mut p3) = (vec![nan; 4], vec![nan; 3]);
     let untouched = |p: &[PaletteMatrix]| p.iter().all(|r| r.0.iter().all(|x| x.is_nan()));
-    assert_eq!(SkinningPaletteJob::new(m.affines(), short.affines(), &mut p4).run(), Err(lm("inverse_binds", 4, 3)));
-    assert_eq!(SkinningPaletteJob::new(m.affines(), m.affines(), &mut p3).run(), Err(lm("palette", 4, 3)));
     assert_eq!(
-        SkinningPaletteJob::new(m.affines(), m.affines(), &mut p4).with_normal_palette(&mut p3).run(),
+        SkinningPaletteJob::new(m.affines(), short.affines(), &mut p4).run(),
+        Err(lm("inverse_binds", 4, 3))
+    );
+    assert_eq!(
+        SkinningPaletteJob::new(m.affines(), m.affines(), &mut p3).run(),
+        Err(lm("palette", 4, 3))
+    );
+    assert_eq!(
+        SkinningPaletteJob::new(m.affines(), m.affines(), &mut p4)
+            .with_normal_palette(&mut p3)
+            .run(),
         Err(lm("normal_palette", 4, 3))
     );
     assert!(untouched(&p4) && untouched(&p3));
@@ -960,7 +1101,10 @@ fn error_skinning_palette_lengths() {
 fn error_dual_quat_palette_length() {
     let palette = [PaletteMatrix::IDENTITY; 4];
     let mut out = [PaletteDualQuat([f32::NAN; 8]); 3];
-    assert_eq!(DualQuatPaletteJob { palette: &palette, dual_quats: &mut out }.run(), Err(lm("dual_quats", 4, 3)));
+    assert_eq!(
+        DualQuatPaletteJob { palette: &palette, dual_quats: &mut out }.run(),
+        Err(lm("dual_quats", 4, 3))
+    );
     assert!(out.iter().all(|r| r.0.iter().all(|x| x.is_nan())));
 }
 
@@ -972,7 +1116,9 @@ fn empty_batches_are_fine() {
     let mut o = ([0.0f32; 0], [0.0f32; 0], [0.0f32; 0]);
     for k in every_backend_and_mode() {
         let out = quatlanes::Vec3sMut::new(&mut o.0, &mut o.1, &mut o.2).unwrap();
-        LbsJob::new(&palette, [&j[..]; 4], [&e[..]; 4], Vec3s::new(&e, &e, &e).unwrap(), out).run_with(k).unwrap();
+        LbsJob::new(&palette, [&j[..]; 4], [&e[..]; 4], Vec3s::new(&e, &e, &e).unwrap(), out)
+            .run_with(k)
+            .unwrap();
     }
     let _ = Mode::Fast;
 }

@@ -99,10 +99,8 @@ pub fn skeleton(joints: usize, seed: u64) -> Skeleton {
     for (new, old) in order.iter().enumerate() {
         new_index[*old] = new;
     }
-    let parents = order
-        .iter()
-        .map(|old| parent[*old].map_or(NO_PARENT, |p| new_index[p] as u16))
-        .collect();
+    let parents =
+        order.iter().map(|old| parent[*old].map_or(NO_PARENT, |p| new_index[p] as u16)).collect();
     let names = order.iter().map(|old| format!("joint{old}")).collect();
     let rest = order
         .iter()
@@ -141,8 +139,7 @@ pub fn clip(skeleton: &Skeleton, keys: usize, duration: f32, seed: u64) -> Clip 
         .iter()
         .map(|_| (unit(&mut rng), rng.uniform(0.1, 0.8), rng.uniform(0.0, 2.0 * PI)))
         .collect();
-    let times: Vec<f32> =
-        (0..keys).map(|k| duration * k as f32 / (keys - 1) as f32).collect();
+    let times: Vec<f32> = (0..keys).map(|k| duration * k as f32 / (keys - 1) as f32).collect();
     let keys = (0..keys)
         .map(|k| {
             let phase = 2.0 * PI * k as f64 / (keys - 1) as f64;

@@ -51,7 +51,12 @@ pub fn bench_variants(
 
 /// A plain copy of `bytes_per_element · n` bytes: the memory floor a kernel with that much
 /// traffic cannot beat (half read, half written, like a kernel's inputs and outputs).
-pub fn bench_copy_floor(g: &mut BenchmarkGroup<'_, WallTime>, n: usize, read: usize, written: usize) {
+pub fn bench_copy_floor(
+    g: &mut BenchmarkGroup<'_, WallTime>,
+    n: usize,
+    read: usize,
+    written: usize,
+) {
     let src = vec![1.0f32; n * read / 4];
     let mut dst = vec![0.0f32; n * written / 4];
     g.throughput(Throughput::Elements(n as u64));

@@ -45,44 +45,60 @@ const SCALE_UP: f32 = f32::from_bits((127 + 89) << 23);
 /// The scale for huge vectors, 2⁻⁸⁰: `m` is then in `(2⁻³¹, 2⁴⁸)`.
 const SCALE_DOWN: f32 = f32::from_bits((127 - 80) << 23);
 
-/// `v` and `extra` rescaled by the same power of two where `|v|²` (`n2`) is below [`TINY`]
-/// (zero included) or above [`HUGE`], and `|v|²` recomputed — NaN if a component is
-/// infinite. This is a slow path taken only by chunks holding such a lane. Power-of-two
-/// scaling is exact, so it leaves every direction and ratio unchanged; the other lanes are
-/// multiplied by exactly 1 and give the same bits as without the slow path, so no lane
-/// depends on its neighbours. NaN lanes never trigger it.
+/// The lanes whose `|v|²` (`n2`) takes the rescaling path: below [`TINY`] (zero included)
+/// and above [`HUGE`] (infinite included). NaN lanes never do.
 #[inline(always)]
-fn rescale<V: Vector, const N: usize>(v: [V; 3], extra: [V; N], n2: V) -> ([V; 3], [V; N], V) {
-    let c = |x: f32| n2.splat_like(x);
-    let tiny = n2.lt(c(TINY));
-    let huge = c(HUGE).lt(n2);
-    if !(tiny | huge).any() {
-        return (v, extra, n2);
-    }
-    let s = V::select(tiny, c(SCALE_UP), V::select(huge, c(SCALE_DOWN), c(1.0)));
-    let [x, y, z] = v;
-    let (x, y, z) = (x * s, y * s, z * s);
-    let mut extra = extra;
-    for e in extra.iter_mut() {
-        *e = *e * s;
-    }
-    // Still above HUGE only if a component is infinite: NaN then, so that every output
-    // that depends on the direction is NaN (rather than 0 for the finite components).
-    let n2 = x * x + y * y + z * z;
-    ([x, y, z], extra, V::select(c(HUGE).lt(n2), c(f32::NAN), n2))
+fn out_of_range<V: Vector>(n2: V) -> (V::Mask, V::Mask) {
+    (n2.lt(n2.splat_like(TINY)), n2.splat_like(HUGE).lt(n2))
 }
 
-/// The unit axis `v/|v|` (non-finite where `v = 0`), the angle `2·atan2(|v|, w)` in
-/// `[0, 2π]`, and the mask of lanes where `v = 0`.
+/// The rescaling path, taken only by chunks that hold an [`out_of_range`] lane: every
+/// component times 2⁸⁹ where `tiny`, 2⁻⁸⁰ where `huge`, exactly 1 elsewhere, and `|v|²` of
+/// the first three recomputed — NaN if one is infinite (still above [`HUGE`]), so that every
+/// output that depends on the direction is NaN. Power-of-two scaling is exact: directions
+/// and ratios are unchanged, and the other lanes give the same bits as without this path,
+/// so no lane depends on its neighbours.
 #[inline(always)]
-fn polar<V: Vector, P: Precision>(q: [V; 4]) -> ([V; 3], V, V::Mask) {
+fn rescaled<V: Vector, const N: usize>(c: [V; N], tiny: V::Mask, huge: V::Mask) -> ([V; N], V) {
+    let k = |x: f32| c[0].splat_like(x);
+    let s = V::select(tiny, k(SCALE_UP), V::select(huge, k(SCALE_DOWN), k(1.0)));
+    let mut c = c;
+    for e in c.iter_mut() {
+        *e = *e * s;
+    }
+    let n2 = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+    (c, V::select(k(HUGE).lt(n2), k(f32::NAN), n2))
+}
+
+/// The unit axis `v/|v|` and the angle `2·atan2(|v|, w)` in `[0, 2π]` of `q`.
+///
+/// `v = 0` (always on the rescaling path, as `|v|² = 0 < TINY`) becomes `v = (1, 0, 0)` and
+/// `w = ±∞`, so that the common code gives the axis `+x` and the angle `2·atan2(1, ±∞)`
+/// without a select on the common path. With `FULL_TURN`, `w = −∞` where `w`'s sign bit is
+/// set (`−0` included), so that the angle is `2·atan2(0, w)`: 0 or 2π, as the reference's
+/// `Quat::to_axis_angle`; without, `w = +∞` and the angle is 0 (for rotation vectors, whose
+/// `w` was flipped to `≥ 0`). A NaN `w` is kept.
+#[inline(always)]
+fn polar<V: Vector, P: Precision, const FULL_TURN: bool>(q: [V; 4]) -> ([V; 3], V) {
+    let [x, y, z, _] = q;
+    let mut q = q;
+    let mut n2 = x * x + y * y + z * z;
+    let (tiny, huge) = out_of_range(n2);
+    if (tiny | huge).any() {
+        (q, n2) = rescaled(q, tiny, huge);
+        let k = |x: f32| n2.splat_like(x);
+        let zero = n2.eq(k(0.0));
+        let w = q[3];
+        let inf = if FULL_TURN { k(f32::INFINITY).flip_sign(w) } else { k(f32::INFINITY) };
+        q[0] = V::select(zero, k(1.0), q[0]);
+        q[3] = V::select(zero & w.eq(w), inf, w);
+        n2 = V::select(zero, k(1.0), n2);
+    }
     let [x, y, z, w] = q;
-    let n2 = x * x + y * y + z * z;
-    let ([x, y, z], [w], n2) = rescale([x, y, z], [w], n2);
     let n = n2.sqrt();
     let inv = P::recip(n);
     let half = math::atan2(n, w);
-    ([x * inv, y * inv, z * inv], half + half, n2.eq(n2.splat_like(0.0)))
+    ([x * inv, y * inv, z * inv], half + half)
 }
 
 struct AxisAngleToQuat<'a> {
@@ -103,18 +119,22 @@ impl Kernel for AxisAngleToQuat<'_> {
             #[inline(always)]
             |[x, y, z, angle]| {
                 let c = |v: f32| x.splat_like(v);
-                let d = x * x + y * y + z * z;
-                let ([x, y, z], [], d) = rescale([x, y, z], [], d);
+                let mut v = [x, y, z];
+                let mut d = x * x + y * y + z * z;
+                let mut angle = angle;
+                let (tiny, huge) = out_of_range(d);
+                if (tiny | huge).any() {
+                    (v, d) = rescaled(v, tiny, huge);
+                    // A zero axis: |v|² = 1 and angle 0, so that the common code below gives
+                    // exactly (±0, ±0, ±0, 1), whatever the angle.
+                    let zero = d.eq(c(0.0));
+                    d = S::V::select(zero, c(1.0), d);
+                    angle = S::V::select(zero, c(0.0), angle);
+                }
                 let (sin, cos) = math::sin_cos(angle * c(0.5));
                 let k = sin * P::rsqrt(d);
-                let zero = d.eq(c(0.0));
-                let o = c(0.0);
-                [
-                    S::V::select(zero, o, x * k),
-                    S::V::select(zero, o, y * k),
-                    S::V::select(zero, o, z * k),
-                    S::V::select(zero, c(1.0), cos),
-                ]
+                let [x, y, z] = v;
+                [x * k, y * k, z * k, cos]
             },
         );
     }
@@ -137,14 +157,8 @@ impl Kernel for QuatToAxisAngle<'_> {
             [ox, oy, oz, self.angle],
             #[inline(always)]
             |q| {
-                let ([ux, uy, uz], angle, zero) = polar::<S::V, P>(q);
-                let o = q[0].splat_like(0.0);
-                [
-                    S::V::select(zero, q[0].splat_like(1.0), ux),
-                    S::V::select(zero, o, uy),
-                    S::V::select(zero, o, uz),
-                    angle,
-                ]
+                let ([ux, uy, uz], angle) = polar::<S::V, P, true>(q);
+                [ux, uy, uz, angle]
             },
         );
     }
@@ -207,12 +221,9 @@ impl Kernel for QuatToRotvec<'_> {
                     q[2].flip_sign(flip),
                     q[3].flip_sign(flip),
                 ];
-                let ([ux, uy, uz], angle, zero) = polar::<S::V, P>(q);
-                [
-                    S::V::select(zero, o, ux * angle),
-                    S::V::select(zero, o, uy * angle),
-                    S::V::select(zero, o, uz * angle),
-                ]
+                // The identity (v = 0) gets the axis +x and the angle 0: the zero vector.
+                let ([ux, uy, uz], angle) = polar::<S::V, P, false>(q);
+                [ux * angle, uy * angle, uz * angle]
             },
         );
     }
@@ -223,7 +234,8 @@ impl Kernels {
     /// `cos(θ/2) + sin(θ/2)·axis/|axis|`.
     ///
     /// The axis is normalised here, at any length (tiny and huge axes are rescaled first). A
-    /// zero axis (±0 components) gives the identity `(0, 0, 0, 1)`, whatever the angle. A NaN
+    /// zero axis (±0 components) gives the identity `(±0, ±0, ±0, 1)` (the zeros keep the
+    /// axis's signs), whatever the angle. A NaN
     /// or infinite axis component gives NaN `x, y, z` (and `w = cos(θ/2)`); a NaN or infinite
     /// angle gives NaN components (unless the axis is zero). For `|θ| > 2·10⁵` the angle
     /// loses accuracy as [`Kernels::sin_cos`] documents, but the result stays a unit

@@ -23,7 +23,7 @@ use crate::{Error, Kernels};
 
 /// One interpolation formula on lane vectors: `a`, `b` quaternions `[x, y, z, w]`, `t` the
 /// parameter.
-trait Interpolation: Copy {
+pub(crate) trait Interpolation: Copy {
     fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4];
 }
 
@@ -64,7 +64,7 @@ impl Interpolation for Lerp {
 }
 
 #[derive(Clone, Copy)]
-struct Nlerp;
+pub(crate) struct Nlerp;
 
 impl Interpolation for Nlerp {
     #[inline(always)]
@@ -79,7 +79,7 @@ impl Interpolation for Nlerp {
 }
 
 #[derive(Clone, Copy)]
-struct Slerp;
+pub(crate) struct Slerp;
 
 impl Interpolation for Slerp {
     /// With `c = min(|a·b|, 1) = cos θ` and `u = t` for `t ≤ ½`, `u = 1 − t` above (exact),
@@ -147,7 +147,7 @@ fn chebyshev_ratio<V: Vector, P: Precision>(s: V, y: V, by1: V, by2: V, one_by3:
 }
 
 #[derive(Clone, Copy)]
-struct SlerpFast;
+pub(crate) struct SlerpFast;
 
 impl Interpolation for SlerpFast {
     /// Halves the angle first, as Eberly suggests: with `h = (a + b')/|a + b'|`

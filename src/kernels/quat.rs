@@ -21,9 +21,15 @@ impl Kernel for Mul<'_> {
     fn run<S: Simd, P: Precision>(self, s: S) {
         let [ax, ay, az, aw] = self.a.c;
         let [bx, by, bz, bw] = self.b.c;
-        lanes::map(s, [ax, ay, az, aw, bx, by, bz, bw], self.out.c, #[inline(always)] |[ax, ay, az, aw, bx, by, bz, bw]| {
-            algebra::quat_mul([ax, ay, az, aw], [bx, by, bz, bw])
-        });
+        lanes::map(
+            s,
+            [ax, ay, az, aw, bx, by, bz, bw],
+            self.out.c,
+            #[inline(always)]
+            |[ax, ay, az, aw, bx, by, bz, bw]| {
+                algebra::quat_mul([ax, ay, az, aw], [bx, by, bz, bw])
+            },
+        );
     }
 }
 
@@ -36,7 +42,13 @@ impl Kernel for Conjugate<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        lanes::map(s, self.q.c, self.out.c, #[inline(always)] |[x, y, z, w]| [-x, -y, -z, w]);
+        lanes::map(
+            s,
+            self.q.c,
+            self.out.c,
+            #[inline(always)]
+            |[x, y, z, w]| [-x, -y, -z, w],
+        );
     }
 }
 
@@ -49,11 +61,17 @@ impl Kernel for Inverse<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        lanes::map(s, self.q.c, self.out.c, #[inline(always)] |q| {
-            let r = P::recip(algebra::quat_dot(q, q));
-            let [x, y, z, w] = q;
-            [-x * r, -y * r, -z * r, w * r]
-        });
+        lanes::map(
+            s,
+            self.q.c,
+            self.out.c,
+            #[inline(always)]
+            |q| {
+                let r = P::recip(algebra::quat_dot(q, q));
+                let [x, y, z, w] = q;
+                [-x * r, -y * r, -z * r, w * r]
+            },
+        );
     }
 }
 
@@ -66,7 +84,13 @@ impl Kernel for Normalize<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        lanes::map(s, self.q.c, self.out.c, #[inline(always)] |q| algebra::quat_normalize::<_, P>(q));
+        lanes::map(
+            s,
+            self.q.c,
+            self.out.c,
+            #[inline(always)]
+            |q| algebra::quat_normalize::<_, P>(q),
+        );
     }
 }
 
@@ -82,9 +106,15 @@ impl Kernel for Dot<'_> {
     fn run<S: Simd, P: Precision>(self, s: S) {
         let [ax, ay, az, aw] = self.a.c;
         let [bx, by, bz, bw] = self.b.c;
-        lanes::map(s, [ax, ay, az, aw, bx, by, bz, bw], [self.out], #[inline(always)] |[ax, ay, az, aw, bx, by, bz, bw]| {
-            [algebra::quat_dot([ax, ay, az, aw], [bx, by, bz, bw])]
-        });
+        lanes::map(
+            s,
+            [ax, ay, az, aw, bx, by, bz, bw],
+            [self.out],
+            #[inline(always)]
+            |[ax, ay, az, aw, bx, by, bz, bw]| {
+                [algebra::quat_dot([ax, ay, az, aw], [bx, by, bz, bw])]
+            },
+        );
     }
 }
 
@@ -97,7 +127,13 @@ impl Kernel for Length<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        lanes::map(s, self.q.c, [self.out], #[inline(always)] |q| [algebra::quat_dot(q, q).sqrt()]);
+        lanes::map(
+            s,
+            self.q.c,
+            [self.out],
+            #[inline(always)]
+            |q| [algebra::quat_dot(q, q).sqrt()],
+        );
     }
 }
 

@@ -1,6 +1,6 @@
 //! The AVX2+FMA backend: eight `f32` lanes in `__m256`, detected at run time.
 
-use super::{Mask, Simd, Vector, WithSimd};
+use super::{Mask, PaletteDualQuat, PaletteMatrix, Precision, Simd, Vector, WithSimd};
 use core::arch::x86_64::*;
 use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -160,6 +160,8 @@ impl Vector for F32x8 {
     }
 }
 
+mod skin;
+
 impl Simd for Avx2 {
     const LANES: usize = 8;
     type V = F32x8;
@@ -210,6 +212,19 @@ impl Simd for Avx2 {
                 self.load(&buf)
             }
         }
+    }
+    #[inline(always)]
+    fn blend_matrices<P: Precision, const K: usize>(
+        self,
+        palette: &[PaletteMatrix],
+        joints: &[&[u16]; K],
+        weights: &[&[f32]; K],
+    ) -> [F32x8; 12] {
+        skin::blend_matrices::<P, K>(self, palette, joints, weights)
+    }
+    #[inline(always)]
+    fn gather_dual_quats(self, palette: &[PaletteDualQuat], joints: &[u16]) -> [F32x8; 8] {
+        skin::gather_dual_quats(self, palette, joints)
     }
     #[inline(always)]
     fn vectorize<W: WithSimd>(self, w: W) -> W::Output {

@@ -27,10 +27,10 @@ mod avx2;
 mod avx512;
 #[cfg(target_arch = "aarch64")]
 mod neon;
-#[cfg(target_arch = "x86_64")]
-mod sse2;
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
 mod simd128;
+#[cfg(target_arch = "x86_64")]
+mod sse2;
 
 #[cfg(target_arch = "x86_64")]
 pub(crate) use avx2::Avx2;
@@ -40,9 +40,9 @@ pub(crate) use avx512::Avx512;
 pub(crate) use neon::Neon;
 pub(crate) use precision::{Exact, Fast, Precision};
 pub(crate) use scalar::Scalar;
-pub use skin::{PaletteDualQuat, PaletteMatrix};
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
 pub(crate) use simd128::Simd128;
+pub use skin::{PaletteDualQuat, PaletteMatrix};
 #[cfg(target_arch = "x86_64")]
 pub(crate) use sse2::Sse2;
 
@@ -52,7 +52,9 @@ use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 pub(crate) const MAX_LANES: usize = 16;
 
 /// A lane mask: the result of a comparison, one boolean per lane.
-pub(crate) trait Mask: Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self> {
+pub(crate) trait Mask:
+    Copy + BitAnd<Output = Self> + BitOr<Output = Self> + Not<Output = Self>
+{
     /// True if any lane is set.
     fn any(self) -> bool;
     /// Lane `i`'s flag in bit `i`.
@@ -300,7 +302,10 @@ pub(crate) fn map_flagged<S: Simd, const I: usize, const O: usize>(
 
 /// The length of the shortest stream (0 for no streams).
 #[inline(always)]
-fn shortest<const I: usize, const O: usize>(inputs: &[&[f32]; I], outputs: &[&mut [f32]; O]) -> usize {
+fn shortest<const I: usize, const O: usize>(
+    inputs: &[&[f32]; I],
+    outputs: &[&mut [f32]; O],
+) -> usize {
     let a = inputs.iter().map(|x| x.len()).min();
     let b = outputs.iter().map(|x| x.len()).min();
     match (a, b) {

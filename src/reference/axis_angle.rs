@@ -83,11 +83,7 @@ pub fn mat3_to_axis_angle<F: Float>(r: &Mat3<F>) -> (Vec3<F>, F) {
     );
     let c = (m[0][0] + m[1][1] + m[2][2] - F::ONE) * half;
     let a_zero = a.x == F::ZERO && a.y == F::ZERO && a.z == F::ZERO;
-    let sin_theta = if a_zero {
-        F::ZERO
-    } else {
-        direction_and_length(a).1
-    };
+    let sin_theta = if a_zero { F::ZERO } else { direction_and_length(a).1 };
     let angle = sin_theta.atan2(c);
     if c < F::ZERO {
         // (1 − cos θ)·u uᵀ from the symmetric part.

@@ -27,19 +27,13 @@ impl<F: Float> DualQuat<F> {
 
     /// The identity transform `1 + ε·0`.
     pub const fn identity() -> Self {
-        DualQuat {
-            real: Quat::identity(),
-            dual: Quat::new(F::ZERO, F::ZERO, F::ZERO, F::ZERO),
-        }
+        DualQuat { real: Quat::identity(), dual: Quat::new(F::ZERO, F::ZERO, F::ZERO, F::ZERO) }
     }
 
     /// The rigid transform `p ↦ R(q)·p + t`: rotation by the unit quaternion `q` first, then
     /// translation by `t`; `real = q`, `dual = ½·(0, t)·q`. `q` is not normalised here.
     pub fn from_rotation_translation(q: Quat<F>, t: Vec3<F>) -> Self {
-        DualQuat {
-            real: q,
-            dual: (Quat::pure(t) * q).scale(F::HALF),
-        }
+        DualQuat { real: q, dual: (Quat::pure(t) * q).scale(F::HALF) }
     }
 
     /// The pure rotation by the unit quaternion `q` (`dual = 0`).
@@ -67,27 +61,18 @@ impl<F: Float> DualQuat<F> {
     /// Quaternion conjugate of both parts: `r* + ε d*`. For a unit dual quaternion this is its
     /// inverse.
     pub fn conjugate(self) -> Self {
-        DualQuat {
-            real: self.real.conjugate(),
-            dual: self.dual.conjugate(),
-        }
+        DualQuat { real: self.real.conjugate(), dual: self.dual.conjugate() }
     }
 
     /// Dual-number conjugate: `r − ε d`.
     pub fn dual_conjugate(self) -> Self {
-        DualQuat {
-            real: self.real,
-            dual: -self.dual,
-        }
+        DualQuat { real: self.real, dual: -self.dual }
     }
 
     /// Both conjugations at once: `r* − ε d*`, the conjugate used in the point sandwich
     /// `σ·(1 + ε p)·σ̄`.
     pub fn combined_conjugate(self) -> Self {
-        DualQuat {
-            real: self.real.conjugate(),
-            dual: -self.dual.conjugate(),
-        }
+        DualQuat { real: self.real.conjugate(), dual: -self.dual.conjugate() }
     }
 
     /// The inverse of a unit dual quaternion (the rigid transform undoing `self`): its
@@ -112,10 +97,7 @@ impl<F: Float> DualQuat<F> {
 
     /// Every component times `s` (a weight in dual-quaternion blending).
     pub fn scale(self, s: F) -> Self {
-        DualQuat {
-            real: self.real.scale(s),
-            dual: self.dual.scale(s),
-        }
+        DualQuat { real: self.real.scale(s), dual: self.dual.scale(s) }
     }
 
     /// 4D dot product of the real parts: its sign tells whether two transforms' rotations are
@@ -128,10 +110,7 @@ impl<F: Float> DualQuat<F> {
     /// `σ·(1 + ε p)·σ̄` with `σ̄ = r* − ε d*` ([`combined_conjugate`](Self::combined_conjugate)):
     /// its dual part's vector is the transformed point.
     pub fn transform_point(self, p: Vec3<F>) -> Vec3<F> {
-        let point = DualQuat {
-            real: Quat::identity(),
-            dual: Quat::pure(p),
-        };
+        let point = DualQuat { real: Quat::identity(), dual: Quat::pure(p) };
         (self * point * self.combined_conjugate()).dual.vector()
     }
 
@@ -142,17 +121,12 @@ impl<F: Float> DualQuat<F> {
 
     /// Largest absolute component-wise difference over both parts.
     pub fn max_abs_diff(self, o: Self) -> F {
-        self.real
-            .max_abs_diff(o.real)
-            .max(self.dual.max_abs_diff(o.dual))
+        self.real.max_abs_diff(o.real).max(self.dual.max_abs_diff(o.dual))
     }
 
     /// The components converted to another float type.
     pub fn cast<G: Float>(self) -> DualQuat<G> {
-        DualQuat {
-            real: self.real.cast(),
-            dual: self.dual.cast(),
-        }
+        DualQuat { real: self.real.cast(), dual: self.dual.cast() }
     }
 }
 
@@ -161,10 +135,7 @@ impl<F: Float> DualQuat<F> {
 impl<F: Float> Mul for DualQuat<F> {
     type Output = Self;
     fn mul(self, b: Self) -> Self {
-        DualQuat {
-            real: self.real * b.real,
-            dual: self.real * b.dual + self.dual * b.real,
-        }
+        DualQuat { real: self.real * b.real, dual: self.real * b.dual + self.dual * b.real }
     }
 }
 
@@ -172,10 +143,7 @@ impl<F: Float> Mul for DualQuat<F> {
 impl<F: Float> Add for DualQuat<F> {
     type Output = Self;
     fn add(self, b: Self) -> Self {
-        DualQuat {
-            real: self.real + b.real,
-            dual: self.dual + b.dual,
-        }
+        DualQuat { real: self.real + b.real, dual: self.dual + b.dual }
     }
 }
 
@@ -183,10 +151,7 @@ impl<F: Float> Add for DualQuat<F> {
 impl<F: Float> Sub for DualQuat<F> {
     type Output = Self;
     fn sub(self, b: Self) -> Self {
-        DualQuat {
-            real: self.real - b.real,
-            dual: self.dual - b.dual,
-        }
+        DualQuat { real: self.real - b.real, dual: self.dual - b.dual }
     }
 }
 
@@ -194,9 +159,6 @@ impl<F: Float> Sub for DualQuat<F> {
 impl<F: Float> Neg for DualQuat<F> {
     type Output = Self;
     fn neg(self) -> Self {
-        DualQuat {
-            real: -self.real,
-            dual: -self.dual,
-        }
+        DualQuat { real: -self.real, dual: -self.dual }
     }
 }

@@ -146,10 +146,7 @@ fn extract<F: Float>(axes: [Axis; 3], m: &Mat3<F>, zero_right: bool) -> ([F; 3],
             let n11 = ca * p(1, 1) + sa * p(2, 1);
             (alpha, n10.atan2(n11))
         };
-        (
-            [half_open(e * alpha), e * beta, half_open(e * gamma)],
-            locked,
-        )
+        ([half_open(e * alpha), e * beta, half_open(e * gamma)], locked)
     } else {
         // p = Rx(α̃)·Ry(β̃)·Rx(γ̃), with sβ̃ = e·sβ (β ∈ [0, π], so sβ ≥ 0):
         // | cβ       sβsγ             sβcγ           |
@@ -205,18 +202,12 @@ pub fn mat3_to_euler<F: Float>(order: EulerOrder, m: &Mat3<F>) -> EulerAngles<F>
         Frame::Intrinsic => {
             // m = R_p(a)·R_q(b)·R_r(c); the third angle is the right factor.
             let (angles, gimbal_locked) = extract([p, q, r], m, true);
-            EulerAngles {
-                angles,
-                gimbal_locked,
-            }
+            EulerAngles { angles, gimbal_locked }
         }
         Frame::Extrinsic => {
             // m = R_r(c)·R_q(b)·R_p(a); the third angle is the left factor.
             let ([c, b, a], gimbal_locked) = extract([r, q, p], m, false);
-            EulerAngles {
-                angles: [a, b, c],
-                gimbal_locked,
-            }
+            EulerAngles { angles: [a, b, c], gimbal_locked }
         }
     }
 }

@@ -75,16 +75,8 @@ pub fn quat_slerp<F: Float>(a: Quat<F>, b: Quat<F>, t: F) -> Quat<F> {
 /// the short way. At the first or last keyframe, pass `q` itself for the missing neighbour.
 /// Unit inputs are assumed.
 pub fn squad_control_point<F: Float>(q_prev: Quat<F>, q: Quat<F>, q_next: Quat<F>) -> Quat<F> {
-    let q_prev = if q.dot(q_prev) < F::ZERO {
-        -q_prev
-    } else {
-        q_prev
-    };
-    let q_next = if q.dot(q_next) < F::ZERO {
-        -q_next
-    } else {
-        q_next
-    };
+    let q_prev = if q.dot(q_prev) < F::ZERO { -q_prev } else { q_prev };
+    let q_next = if q.dot(q_next) < F::ZERO { -q_next } else { q_next };
     let inv = q.inverse();
     let l_next = (inv * q_next).ln();
     let l_prev = (inv * q_prev).ln();

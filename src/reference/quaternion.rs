@@ -24,21 +24,11 @@ impl<F: Float> Quat<F> {
     }
     /// The identity rotation `1`.
     pub const fn identity() -> Self {
-        Quat {
-            w: F::ONE,
-            x: F::ZERO,
-            y: F::ZERO,
-            z: F::ZERO,
-        }
+        Quat { w: F::ONE, x: F::ZERO, y: F::ZERO, z: F::ZERO }
     }
     /// From glam's component order `[x, y, z, w]`.
     pub const fn from_xyzw(a: [F; 4]) -> Self {
-        Quat {
-            x: a[0],
-            y: a[1],
-            z: a[2],
-            w: a[3],
-        }
+        Quat { x: a[0], y: a[1], z: a[2], w: a[3] }
     }
     /// In glam's component order `[x, y, z, w]`.
     pub const fn to_xyzw(self) -> [F; 4] {
@@ -46,29 +36,15 @@ impl<F: Float> Quat<F> {
     }
     /// The vector part `(x, y, z)`.
     pub const fn vector(self) -> Vec3<F> {
-        Vec3 {
-            x: self.x,
-            y: self.y,
-            z: self.z,
-        }
+        Vec3 { x: self.x, y: self.y, z: self.z }
     }
     /// The pure quaternion `0 + v`.
     pub const fn pure(v: Vec3<F>) -> Self {
-        Quat {
-            w: F::ZERO,
-            x: v.x,
-            y: v.y,
-            z: v.z,
-        }
+        Quat { w: F::ZERO, x: v.x, y: v.y, z: v.z }
     }
     /// Conjugate `w − x i − y j − z k`.
     pub fn conjugate(self) -> Self {
-        Quat {
-            w: self.w,
-            x: -self.x,
-            y: -self.y,
-            z: -self.z,
-        }
+        Quat { w: self.w, x: -self.x, y: -self.y, z: -self.z }
     }
     /// Four-dimensional dot product.
     pub fn dot(self, o: Self) -> F {
@@ -84,12 +60,7 @@ impl<F: Float> Quat<F> {
     }
     /// Every component times `s`.
     pub fn scale(self, s: F) -> Self {
-        Quat {
-            w: self.w * s,
-            x: self.x * s,
-            y: self.y * s,
-            z: self.z * s,
-        }
+        Quat { w: self.w * s, x: self.x * s, y: self.y * s, z: self.z * s }
     }
     /// `q / |q|`; the zero quaternion gives NaN components.
     pub fn normalize(self) -> Self {
@@ -99,12 +70,7 @@ impl<F: Float> Quat<F> {
     /// `cos(θ/2) + sin(θ/2)·axis`.
     pub fn from_unit_axis_angle(axis: Vec3<F>, angle: F) -> Self {
         let (s, c) = (angle * F::HALF).sin_cos();
-        Quat {
-            w: c,
-            x: axis.x * s,
-            y: axis.y * s,
-            z: axis.z * s,
-        }
+        Quat { w: c, x: axis.x * s, y: axis.y * s, z: axis.z * s }
     }
     /// The rotation matrix of a unit quaternion (the norm is not checked):
     ///
@@ -117,21 +83,9 @@ impl<F: Float> Quat<F> {
         let Quat { w, x, y, z } = self;
         let (one, two) = (F::ONE, F::TWO);
         Mat3::from_rows([
-            [
-                one - two * (y * y + z * z),
-                two * (x * y - w * z),
-                two * (x * z + w * y),
-            ],
-            [
-                two * (x * y + w * z),
-                one - two * (x * x + z * z),
-                two * (y * z - w * x),
-            ],
-            [
-                two * (x * z - w * y),
-                two * (y * z + w * x),
-                one - two * (x * x + y * y),
-            ],
+            [one - two * (y * y + z * z), two * (x * y - w * z), two * (x * z + w * y)],
+            [two * (x * y + w * z), one - two * (x * x + z * z), two * (y * z - w * x)],
+            [two * (x * z - w * y), two * (y * z + w * x), one - two * (x * x + y * y)],
         ])
     }
     /// The multiplicative inverse `q⁻¹ = q* / |q|²`, so that `q·q⁻¹ = q⁻¹·q = 1` for every
@@ -153,12 +107,7 @@ impl<F: Float> Quat<F> {
         let angle = v.length();
         let ew = self.w.exp();
         let (s, c) = (sinc(angle), angle.cos());
-        Quat {
-            w: ew * c,
-            x: ew * s * v.x,
-            y: ew * s * v.y,
-            z: ew * s * v.z,
-        }
+        Quat { w: ew * c, x: ew * s * v.x, y: ew * s * v.y, z: ew * s * v.z }
     }
 
     /// The natural logarithm of a general nonzero quaternion `q = w + v`:
@@ -256,42 +205,22 @@ impl<F: Float> Quat<F> {
             // 4w² = 1 + tr R
             let w = F::HALF * (one + trace).sqrt();
             let f = quarter / w;
-            Quat::new(
-                w,
-                (m[2][1] - m[1][2]) * f,
-                (m[0][2] - m[2][0]) * f,
-                (m[1][0] - m[0][1]) * f,
-            )
+            Quat::new(w, (m[2][1] - m[1][2]) * f, (m[0][2] - m[2][0]) * f, (m[1][0] - m[0][1]) * f)
         } else if m[0][0] >= m[1][1] && m[0][0] >= m[2][2] {
             // 4x² = 1 + m00 − m11 − m22
             let x = F::HALF * (one + m[0][0] - m[1][1] - m[2][2]).sqrt();
             let f = quarter / x;
-            Quat::new(
-                (m[2][1] - m[1][2]) * f,
-                x,
-                (m[0][1] + m[1][0]) * f,
-                (m[0][2] + m[2][0]) * f,
-            )
+            Quat::new((m[2][1] - m[1][2]) * f, x, (m[0][1] + m[1][0]) * f, (m[0][2] + m[2][0]) * f)
         } else if m[1][1] >= m[2][2] {
             // 4y² = 1 − m00 + m11 − m22
             let y = F::HALF * (one - m[0][0] + m[1][1] - m[2][2]).sqrt();
             let f = quarter / y;
-            Quat::new(
-                (m[0][2] - m[2][0]) * f,
-                (m[0][1] + m[1][0]) * f,
-                y,
-                (m[1][2] + m[2][1]) * f,
-            )
+            Quat::new((m[0][2] - m[2][0]) * f, (m[0][1] + m[1][0]) * f, y, (m[1][2] + m[2][1]) * f)
         } else {
             // 4z² = 1 − m00 − m11 + m22
             let z = F::HALF * (one - m[0][0] - m[1][1] + m[2][2]).sqrt();
             let f = quarter / z;
-            Quat::new(
-                (m[1][0] - m[0][1]) * f,
-                (m[0][2] + m[2][0]) * f,
-                (m[1][2] + m[2][1]) * f,
-                z,
-            )
+            Quat::new((m[1][0] - m[0][1]) * f, (m[0][2] + m[2][0]) * f, (m[1][2] + m[2][1]) * f, z)
         };
         let q = if q.w < F::ZERO { -q } else { q };
         q.normalize()
@@ -334,36 +263,21 @@ impl<F: Float> Mul for Quat<F> {
 impl<F: Float> Add for Quat<F> {
     type Output = Self;
     fn add(self, b: Self) -> Self {
-        Quat {
-            w: self.w + b.w,
-            x: self.x + b.x,
-            y: self.y + b.y,
-            z: self.z + b.z,
-        }
+        Quat { w: self.w + b.w, x: self.x + b.x, y: self.y + b.y, z: self.z + b.z }
     }
 }
 
 impl<F: Float> Sub for Quat<F> {
     type Output = Self;
     fn sub(self, b: Self) -> Self {
-        Quat {
-            w: self.w - b.w,
-            x: self.x - b.x,
-            y: self.y - b.y,
-            z: self.z - b.z,
-        }
+        Quat { w: self.w - b.w, x: self.x - b.x, y: self.y - b.y, z: self.z - b.z }
     }
 }
 
 impl<F: Float> Neg for Quat<F> {
     type Output = Self;
     fn neg(self) -> Self {
-        Quat {
-            w: -self.w,
-            x: -self.x,
-            y: -self.y,
-            z: -self.z,
-        }
+        Quat { w: -self.w, x: -self.x, y: -self.y, z: -self.z }
     }
 }
 

@@ -98,15 +98,7 @@ impl<'a> Hierarchy<'a> {
 }
 
 fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), Error> {
-    if expected == found {
-        Ok(())
-    } else {
-        Err(Error::LengthMismatch {
-            what,
-            expected,
-            found,
-        })
-    }
+    if expected == found { Ok(()) } else { Err(Error::LengthMismatch { what, expected, found }) }
 }
 
 /// Local to model for the whole hierarchy, in index order: `models[i] = locals[i]` for a
@@ -150,14 +142,10 @@ pub fn local_to_model_range<F: Float>(
     check_len("locals", h.len(), locals.len())?;
     check_len("models", h.len(), models.len())?;
     if to > h.len() {
-        return Err(Error::InvalidArgument {
-            what: "`to` is past the last joint",
-        });
+        return Err(Error::InvalidArgument { what: "`to` is past the last joint" });
     }
     if from > to {
-        return Err(Error::InvalidArgument {
-            what: "`from` is greater than `to`",
-        });
+        return Err(Error::InvalidArgument { what: "`from` is greater than `to`" });
     }
     for i in from..to {
         models[i] = match h.parent(i) {

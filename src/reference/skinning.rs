@@ -41,23 +41,12 @@ impl<F: Float> Influences<F> {
     /// weight 0.
     pub fn single(joint: u16) -> Self {
         let o = F::ZERO;
-        Influences {
-            joints: [joint, 0, 0, 0],
-            weights: [F::ONE, o, o, o],
-        }
+        Influences { joints: [joint, 0, 0, 0], weights: [F::ONE, o, o, o] }
     }
 }
 
 fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), Error> {
-    if expected == found {
-        Ok(())
-    } else {
-        Err(Error::LengthMismatch {
-            what,
-            expected,
-            found,
-        })
-    }
+    if expected == found { Ok(()) } else { Err(Error::LengthMismatch { what, expected, found }) }
 }
 
 /// The checks shared by the skinning functions: all per-vertex slices as long as
@@ -78,11 +67,7 @@ fn validate<F: Float>(
         for (influence, &j) in inf.joints.iter().enumerate() {
             let joint = usize::from(j);
             if joint >= palette_len {
-                return Err(Error::JointIndexOutOfRange {
-                    vertex,
-                    influence,
-                    joint,
-                });
+                return Err(Error::JointIndexOutOfRange { vertex, influence, joint });
             }
         }
     }
@@ -224,11 +209,7 @@ pub fn skin_dqs<F: Float>(
         let mut blend = DualQuat::default(); // all components 0
         for k in 0..MAX_INFLUENCES {
             let dq = palette[usize::from(inf.joints[k])];
-            let w = if pivot.dot_real(dq) < F::ZERO {
-                -inf.weights[k]
-            } else {
-                inf.weights[k]
-            };
+            let w = if pivot.dot_real(dq) < F::ZERO { -inf.weights[k] } else { inf.weights[k] };
             blend = blend + dq.scale(w);
         }
         let b = blend.normalize();

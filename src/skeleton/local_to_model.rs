@@ -48,7 +48,9 @@ impl<'a> LocalToModelJob<'a> {
         expect_len("locals", n, self.locals.len())?;
         expect_len("models", n, self.models.len())?;
         if self.from > self.to || self.to > n {
-            return Err(Error::InvalidArgument { what: "joint range from..to is not within the skeleton" });
+            return Err(Error::InvalidArgument {
+                what: "joint range from..to is not within the skeleton",
+            });
         }
         Ok(())
     }
@@ -179,9 +181,11 @@ pub struct CrowdLocalToModelJob<'a> {
 impl CrowdLocalToModelJob<'_> {
     /// Checks every failure condition listed on the type.
     pub fn validate(&self) -> Result<(), Error> {
-        let n = self.skeleton.len().checked_mul(self.characters).ok_or(Error::InvalidArgument {
-            what: "joints × characters overflows",
-        })?;
+        let n = self
+            .skeleton
+            .len()
+            .checked_mul(self.characters)
+            .ok_or(Error::InvalidArgument { what: "joints × characters overflows" })?;
         expect_len("locals", n, self.locals.len())?;
         expect_len("models", n, self.models.len())
     }
@@ -216,17 +220,25 @@ impl Kernel for Crowd<'_> {
             let local = locals.map(|x| x.get(block.clone()).unwrap_or_default());
             match job.skeleton.parent(j) {
                 None => {
-                    let out = models.each_mut().map(|m| m.get_mut(block.clone()).unwrap_or_default());
-                    lanes::map(s, local, out, #[inline(always)] |[tx, ty, tz, rx, ry, rz, rw, sx, sy, sz]| {
-                        trs_to_affine([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz])
-                    });
+                    let out =
+                        models.each_mut().map(|m| m.get_mut(block.clone()).unwrap_or_default());
+                    lanes::map(
+                        s,
+                        local,
+                        out,
+                        #[inline(always)]
+                        |[tx, ty, tz, rx, ry, rz, rw, sx, sy, sz]| {
+                            trs_to_affine([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz])
+                        },
+                    );
                 }
                 Some(p) => {
                     // The parent's block lies before this joint's: split so that one is read
                     // while the other is written.
                     let mut parent: [&[f32]; 12] = [&[]; 12];
                     let mut out: [&mut [f32]; 12] = Default::default();
-                    for ((m, pa), o) in models.iter_mut().zip(parent.iter_mut()).zip(out.iter_mut()) {
+                    for ((m, pa), o) in models.iter_mut().zip(parent.iter_mut()).zip(out.iter_mut())
+                    {
                         let (done, rest) = m.split_at_mut(block.start.min(m.len()));
                         *pa = done.get(p * c..(p + 1) * c).unwrap_or_default();
                         *o = rest.get_mut(..c).unwrap_or_default();
@@ -235,12 +247,41 @@ impl Kernel for Crowd<'_> {
                     let [p0, p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, p11] = parent;
                     lanes::map(
                         s,
-                        [l0, l1, l2, l3, l4, l5, l6, l7, l8, l9, p0, p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, p11],
+                        [
+                            l0, l1, l2, l3, l4, l5, l6, l7, l8, l9, p0, p1, p2, p3, p4, p5, p6, p7,
+                            p8, p9, p10, p11,
+                        ],
                         out,
                         #[inline(always)]
-                        |[tx, ty, tz, rx, ry, rz, rw, sx, sy, sz, a00, a10, a20, a01, a11, a21, a02, a12, a22, atx, aty, atz]| {
+                        |[
+                            tx,
+                            ty,
+                            tz,
+                            rx,
+                            ry,
+                            rz,
+                            rw,
+                            sx,
+                            sy,
+                            sz,
+                            a00,
+                            a10,
+                            a20,
+                            a01,
+                            a11,
+                            a21,
+                            a02,
+                            a12,
+                            a22,
+                            atx,
+                            aty,
+                            atz,
+                        ]| {
                             let local = trs_to_affine([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz]);
-                            affine_mul::<_, P>([a00, a10, a20, a01, a11, a21, a02, a12, a22, atx, aty, atz], local)
+                            affine_mul::<_, P>(
+                                [a00, a10, a20, a01, a11, a21, a02, a12, a22, atx, aty, atz],
+                                local,
+                            )
                         },
                     );
                 }

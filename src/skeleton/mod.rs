@@ -5,16 +5,24 @@
 //! on the best backend (or `run_with` on a chosen [`Kernels`](crate::Kernels) handle). A job
 //! never panics and never reads or writes out of bounds; a failed validation writes nothing.
 
+mod blending;
+pub mod clip;
 mod hierarchy;
 mod local_to_model;
 mod palette;
+mod sampling;
 mod skinning_dqs;
 mod skinning_lbs;
 mod skinning_streams;
 
+pub use blending::{BlendLayer, BlendingJob};
+pub use clip::{ChannelKeys, ChannelKind, Clip, Interpolation, Interpolations};
+#[cfg(feature = "alloc")]
+pub use clip::{ClipBuf, ClipBuilder, Track};
 pub use hierarchy::{MAX_JOINTS, NO_PARENT, Skeleton};
 pub use local_to_model::{CrowdLocalToModelJob, LocalToModelJob};
 pub use palette::{PaletteDualQuat, PaletteMatrix, SkinningPaletteJob};
+pub use sampling::{CrowdSamplingJob, LinearRotation, SamplingJob, Wrap};
 pub use skinning_dqs::{DqsJob, DualQuatPaletteJob};
 pub use skinning_lbs::LbsJob;
 pub use skinning_streams::{Strided, StridedMut, Vec3Stream, Vec3StreamMut};

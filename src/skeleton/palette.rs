@@ -32,8 +32,9 @@ pub use crate::lanes::{PaletteDualQuat, PaletteMatrix};
 
 impl PaletteMatrix {
     /// The identity transform.
-    pub const IDENTITY: PaletteMatrix =
-        PaletteMatrix([1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+    pub const IDENTITY: PaletteMatrix = PaletteMatrix([
+        1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+    ]);
 
     /// The record of a 3×4 affine given as `[m00, m10, m20, m01, m11, m21, m02, m12, m22,
     /// tx, ty, tz]` (the order of [`Affines`]); the spare entries are zero.
@@ -108,7 +109,11 @@ pub struct SkinningPaletteJob<'a> {
 
 impl<'a> SkinningPaletteJob<'a> {
     /// A job writing only the palette.
-    pub fn new(models: Affines<'a>, inverse_binds: Affines<'a>, palette: &'a mut [PaletteMatrix]) -> Self {
+    pub fn new(
+        models: Affines<'a>,
+        inverse_binds: Affines<'a>,
+        palette: &'a mut [PaletteMatrix],
+    ) -> Self {
         SkinningPaletteJob { models, inverse_binds, palette, normal_palette: None }
     }
 

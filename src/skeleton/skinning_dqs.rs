@@ -1,7 +1,9 @@
 //! Dual-quaternion skinning: the dual-quaternion palette from the matrix palette, and the
 //! blend with the antipodality fix.
 
-use super::skinning_streams::{Vec3Stream, Vec3StreamMut, chunk_of, load3, store3, validate_joints, validate_lengths};
+use super::skinning_streams::{
+    Vec3Stream, Vec3StreamMut, chunk_of, load3, store3, validate_joints, validate_lengths,
+};
 use super::{PaletteDualQuat, PaletteMatrix};
 use crate::dispatch::Kernel;
 use crate::kernels::algebra::{cross, quat_dot, quat_mul, rotate};
@@ -174,12 +176,20 @@ impl<'a, const K: usize> DqsJob<'a, K> {
     }
 
     /// The same job, also skinning normals.
-    pub fn with_normals(self, normals: impl Into<Vec3Stream<'a>>, out: impl Into<Vec3StreamMut<'a>>) -> Self {
+    pub fn with_normals(
+        self,
+        normals: impl Into<Vec3Stream<'a>>,
+        out: impl Into<Vec3StreamMut<'a>>,
+    ) -> Self {
         DqsJob { normals: Some((normals.into(), out.into())), ..self }
     }
 
     /// The same job, also skinning tangents.
-    pub fn with_tangents(self, tangents: impl Into<Vec3Stream<'a>>, out: impl Into<Vec3StreamMut<'a>>) -> Self {
+    pub fn with_tangents(
+        self,
+        tangents: impl Into<Vec3Stream<'a>>,
+        out: impl Into<Vec3StreamMut<'a>>,
+    ) -> Self {
         DqsJob { tangents: Some((tangents.into(), out.into())), ..self }
     }
 
@@ -217,7 +227,15 @@ impl<const K: usize> Kernel for Dqs<'_, K> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        let DqsJob { palette, joints, weights, positions, mut out_positions, mut normals, mut tangents } = self.job;
+        let DqsJob {
+            palette,
+            joints,
+            weights,
+            positions,
+            mut out_positions,
+            mut normals,
+            mut tangents,
+        } = self.job;
         let n = positions.len();
         let mut i = 0;
         while i < n {
@@ -287,7 +305,11 @@ fn transform_point<V: Vector>(r: [V; 4], d: [V; 4], p: [V; 3]) -> [V; 3] {
     let (rv, dv) = ([r[0], r[1], r[2]], [d[0], d[1], d[2]]);
     let c = cross(rv, dv);
     let (rw, dw) = (r[3], d[3]);
-    let t = [rw * dv[0] - dw * rv[0] + c[0], rw * dv[1] - dw * rv[1] + c[1], rw * dv[2] - dw * rv[2] + c[2]];
+    let t = [
+        rw * dv[0] - dw * rv[0] + c[0],
+        rw * dv[1] - dw * rv[1] + c[1],
+        rw * dv[2] - dw * rv[2] + c[2],
+    ];
     let q = rotate(r, p);
     [q[0] + (t[0] + t[0]), q[1] + (t[1] + t[1]), q[2] + (t[2] + t[2])]
 }

@@ -1,7 +1,9 @@
 //! Linear blend skinning of positions, normals and tangents, specialised per influence count.
 
-use super::skinning_streams::{Vec3Stream, Vec3StreamMut, chunk_of, load3, store3, validate_joints, validate_lengths};
 use super::PaletteMatrix;
+use super::skinning_streams::{
+    Vec3Stream, Vec3StreamMut, chunk_of, load3, store3, validate_joints, validate_lengths,
+};
 use crate::dispatch::Kernel;
 use crate::lanes::{Precision, Simd, Vector};
 use crate::{Error, Kernels};
@@ -93,12 +95,20 @@ impl<'a, const K: usize> LbsJob<'a, K> {
     }
 
     /// The same job, also skinning normals.
-    pub fn with_normals(self, normals: impl Into<Vec3Stream<'a>>, out: impl Into<Vec3StreamMut<'a>>) -> Self {
+    pub fn with_normals(
+        self,
+        normals: impl Into<Vec3Stream<'a>>,
+        out: impl Into<Vec3StreamMut<'a>>,
+    ) -> Self {
         LbsJob { normals: Some((normals.into(), out.into())), ..self }
     }
 
     /// The same job, also skinning tangents.
-    pub fn with_tangents(self, tangents: impl Into<Vec3Stream<'a>>, out: impl Into<Vec3StreamMut<'a>>) -> Self {
+    pub fn with_tangents(
+        self,
+        tangents: impl Into<Vec3Stream<'a>>,
+        out: impl Into<Vec3StreamMut<'a>>,
+    ) -> Self {
         LbsJob { tangents: Some((tangents.into(), out.into())), ..self }
     }
 
@@ -144,8 +154,16 @@ impl<const K: usize> Kernel for Lbs<'_, K> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        let LbsJob { palette, normal_palette, joints, weights, positions, mut out_positions, mut normals, mut tangents } =
-            self.job;
+        let LbsJob {
+            palette,
+            normal_palette,
+            joints,
+            weights,
+            positions,
+            mut out_positions,
+            mut normals,
+            mut tangents,
+        } = self.job;
         let n = positions.len();
         let mut i = 0;
         while i < n {
@@ -158,7 +176,9 @@ impl<const K: usize> Kernel for Lbs<'_, K> {
             if let Some((src, dst)) = &mut normals {
                 let v = load3(s, src, i, end);
                 let r = match normal_palette {
-                    Some(np) => transform_vector::<S::V, P>(&s.blend_matrices::<P, K>(np, &j, &w), v),
+                    Some(np) => {
+                        transform_vector::<S::V, P>(&s.blend_matrices::<P, K>(np, &j, &w), v)
+                    }
                     None => transform_vector::<S::V, P>(&m, v),
                 };
                 store3(s, dst, i, end, r);

@@ -1,9 +1,9 @@
 //! Vertex streams for the skinning jobs (SoA views or strided AoS), and the checks shared by
 //! linear blend and dual-quaternion skinning.
 
+use crate::Error;
 use crate::lanes::{MAX_LANES, Simd};
 use crate::soa::{Vec3s, Vec3sMut, expect_len};
-use crate::Error;
 use core::cell::Cell;
 
 /// A read-only stream of one 3D vector per vertex: SoA component slices (the fast path) or
@@ -89,13 +89,18 @@ pub struct Strided<'a> {
 /// Checks a strided layout: stride at least 3, and the last vector inside `data_len`.
 fn check_strided(data_len: usize, offset: usize, stride: usize, len: usize) -> Result<(), Error> {
     if stride < 3 {
-        return Err(Error::InvalidArgument { what: "a strided vertex stream needs a stride of at least 3 floats" });
+        return Err(Error::InvalidArgument {
+            what: "a strided vertex stream needs a stride of at least 3 floats",
+        });
     }
     let Some(last) = len.checked_sub(1) else { return Ok(()) };
-    let end = last.checked_mul(stride).and_then(|x| x.checked_add(offset)).and_then(|x| x.checked_add(3));
+    let end =
+        last.checked_mul(stride).and_then(|x| x.checked_add(offset)).and_then(|x| x.checked_add(3));
     match end {
         Some(end) if end <= data_len => Ok(()),
-        _ => Err(Error::InvalidArgument { what: "a strided vertex stream runs past the end of its data" }),
+        _ => Err(Error::InvalidArgument {
+            what: "a strided vertex stream runs past the end of its data",
+        }),
     }
 }
 
@@ -130,7 +135,12 @@ pub struct StridedMut<'a> {
 impl<'a> StridedMut<'a> {
     /// `len` vectors at `offset + i·stride` in `data`. [`Error::InvalidArgument`] if
     /// `stride < 3` or the last vector does not fit in `data`.
-    pub fn new(data: &'a mut [f32], offset: usize, stride: usize, len: usize) -> Result<Self, Error> {
+    pub fn new(
+        data: &'a mut [f32],
+        offset: usize,
+        stride: usize,
+        len: usize,
+    ) -> Result<Self, Error> {
         check_strided(data.len(), offset, stride, len)?;
         Ok(StridedMut { data: Cell::from_mut(data).as_slice_of_cells(), offset, stride, len })
     }
@@ -191,7 +201,13 @@ pub(super) fn load3<S: Simd>(s: S, src: &Vec3Stream<'_>, i: usize, end: usize) -
 
 /// Writes lanes `0..end - i` of `v` to vectors `i..end` of `dst`.
 #[inline(always)]
-pub(super) fn store3<S: Simd>(s: S, dst: &mut Vec3StreamMut<'_>, i: usize, end: usize, v: [S::V; 3]) {
+pub(super) fn store3<S: Simd>(
+    s: S,
+    dst: &mut Vec3StreamMut<'_>,
+    i: usize,
+    end: usize,
+    v: [S::V; 3],
+) {
     match dst {
         Vec3StreamMut::Soa(d) => {
             for (c, v) in d.c.iter_mut().zip(v) {
@@ -215,10 +231,26 @@ pub(super) fn store3<S: Simd>(s: S, dst: &mut Vec3StreamMut<'_>, i: usize, end: 
     }
 }
 
-const JOINT_SLOTS: [&str; 8] =
-    ["joints[0]", "joints[1]", "joints[2]", "joints[3]", "joints[4]", "joints[5]", "joints[6]", "joints[7]"];
-const WEIGHT_SLOTS: [&str; 8] =
-    ["weights[0]", "weights[1]", "weights[2]", "weights[3]", "weights[4]", "weights[5]", "weights[6]", "weights[7]"];
+const JOINT_SLOTS: [&str; 8] = [
+    "joints[0]",
+    "joints[1]",
+    "joints[2]",
+    "joints[3]",
+    "joints[4]",
+    "joints[5]",
+    "joints[6]",
+    "joints[7]",
+];
+const WEIGHT_SLOTS: [&str; 8] = [
+    "weights[0]",
+    "weights[1]",
+    "weights[2]",
+    "weights[3]",
+    "weights[4]",
+    "weights[5]",
+    "weights[6]",
+    "weights[7]",
+];
 
 /// The length checks shared by the skinning jobs, in their documented order: `K ≥ 1`;
 /// every output and optional stream as long as `positions` (`n`); every joint and weight
@@ -232,7 +264,9 @@ pub(super) fn validate_lengths<const K: usize>(
     weights: &[&[f32]; K],
 ) -> Result<(), Error> {
     if K == 0 {
-        return Err(Error::InvalidArgument { what: "skinning needs at least one influence per vertex" });
+        return Err(Error::InvalidArgument {
+            what: "skinning needs at least one influence per vertex",
+        });
     }
     let n = positions.len();
     expect_len("out_positions", n, out_positions.len())?;
@@ -255,7 +289,10 @@ pub(super) fn validate_lengths<const K: usize>(
 
 /// Every joint index below `palette_len`; the first bad one (vertex by vertex, then slot by
 /// slot) is reported.
-pub(super) fn validate_joints<const K: usize>(palette_len: usize, joints: &[&[u16]; K]) -> Result<(), Error> {
+pub(super) fn validate_joints<const K: usize>(
+    palette_len: usize,
+    joints: &[&[u16]; K],
+) -> Result<(), Error> {
     let n = joints.iter().map(|j| j.len()).max().unwrap_or(0);
     // Fast check: each slot's largest index (vectorises); only on failure find the first bad
     // vertex in the documented order.
@@ -288,7 +325,11 @@ fn largest(j: &[u16]) -> u16 {
 
 /// Slot `k`'s slice of vertices `i..end`, for every slot.
 #[inline(always)]
-pub(super) fn chunk_of<'a, T, const K: usize>(slots: &[&'a [T]; K], i: usize, end: usize) -> [&'a [T]; K] {
+pub(super) fn chunk_of<'a, T, const K: usize>(
+    slots: &[&'a [T]; K],
+    i: usize,
+    end: usize,
+) -> [&'a [T]; K] {
     let mut out: [&'a [T]; K] = [&[]; K];
     for (o, s) in out.iter_mut().zip(slots) {
         *o = s.get(i..end).unwrap_or_default();

@@ -44,11 +44,20 @@ macro_rules! glam_views {
 glam_views!(Quats, QuatsMut, glam::Quat, 4, |g| g.to_array(), |a| glam::Quat::from_array(a));
 glam_views!(Vec3s, Vec3sMut, glam::Vec3, 3, |g| g.to_array(), |a| glam::Vec3::from_array(a));
 glam_views!(Vec2s, Vec2sMut, glam::Vec2, 2, |g| g.to_array(), |a| glam::Vec2::from_array(a));
-glam_views!(Mat3s, Mat3sMut, glam::Mat3, 9, |g| g.to_cols_array(), |a| glam::Mat3::from_cols_array(&a));
+glam_views!(
+    Mat3s,
+    Mat3sMut,
+    glam::Mat3,
+    9,
+    |g| g.to_cols_array(),
+    |a| glam::Mat3::from_cols_array(&a)
+);
 glam_views!(Affines, AffinesMut, glam::Affine3A, 12, |g| g.to_cols_array(), |a| {
     glam::Affine3A::from_cols_array(&a)
 });
-glam_views!(Mat4s, Mat4sMut, glam::Mat4, 16, |g| g.to_cols_array(), |a| glam::Mat4::from_cols_array(&a));
+glam_views!(Mat4s, Mat4sMut, glam::Mat4, 16, |g| g.to_cols_array(), |a| {
+    glam::Mat4::from_cols_array(&a)
+});
 
 #[cfg(feature = "alloc")]
 mod owned {

@@ -156,7 +156,11 @@ impl<'a> TrsMut<'a> {
     /// The three parts, to write separately.
     pub fn split(self) -> (Vec3sMut<'a>, QuatsMut<'a>, Vec3sMut<'a>) {
         let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = self.c;
-        (Vec3sMut { c: [tx, ty, tz] }, QuatsMut { c: [rx, ry, rz, rw] }, Vec3sMut { c: [sx, sy, sz] })
+        (
+            Vec3sMut { c: [tx, ty, tz] },
+            QuatsMut { c: [rx, ry, rz, rw] },
+            Vec3sMut { c: [sx, sy, sz] },
+        )
     }
 }
 

@@ -39,8 +39,11 @@ pub(super) fn blend_matrices<P: Precision, const K: usize>(
     let mut offsets = [[0u32; 16]; K];
     let mut staged_w = [[0.0f32; 16]; K];
     let mut wref: [&[f32; 16]; K] = [&ZERO_WEIGHTS; K];
-    for (((off, sw), wr), (j, w)) in
-        offsets.iter_mut().zip(staged_w.iter_mut()).zip(wref.iter_mut()).zip(joints.iter().zip(weights))
+    for (((off, sw), wr), (j, w)) in offsets
+        .iter_mut()
+        .zip(staged_w.iter_mut())
+        .zip(wref.iter_mut())
+        .zip(joints.iter().zip(weights))
     {
         let mut staged_j = [0u16; 16];
         let j = match j.first_chunk::<16>() {
@@ -118,7 +121,11 @@ fn transpose_16x12(a: [__m512; 16]) -> [F32x16; 12] {
 /// [`Simd::gather_dual_quats`]: two 8-float records per register (vertices `v` and `v + 4`
 /// in each group of eight), then a 16×8 transpose in 24 shuffles.
 #[inline(always)]
-pub(super) fn gather_dual_quats(s: Avx512, palette: &[PaletteDualQuat], joints: &[u16]) -> [F32x16; 8] {
+pub(super) fn gather_dual_quats(
+    s: Avx512,
+    palette: &[PaletteDualQuat],
+    joints: &[u16],
+) -> [F32x16; 8] {
     let Some(last) = palette.len().checked_sub(1) else {
         return [s.splat(0.0); 8];
     };
@@ -146,10 +153,11 @@ pub(super) fn gather_dual_quats(s: Avx512, palette: &[PaletteDualQuat], joints: 
             let lo = if i < 4 { i } else { i + 4 };
             // Each offset is `32·j` with `j <= last < palette.len()`, and a `PaletteDualQuat`
             // is 32 bytes on a 32-byte boundary, so each aligned load reads one record.
-            let a = _mm256_load_ps(base.add(off[lo] as usize).cast::<f32>());
-            let b = _mm256_load_ps(base.add(off[lo + 4] as usize).cast::<f32>());
-            let ab = _mm512_insertf64x4::<1>(_mm512_castpd256_pd512(_mm256_castps_pd(a)), _mm256_castps_pd(b));
-            *r = _mm512_castpd_ps(ab);
+            let a = _mm256_load_pd(base.add(off[lo] as usize).cast::<f64>());
+            let b = _mm256_load_pd(base.add(off[lo + 4] as usize).cast::<f64>());
+            // A masked broadcast into the upper half (a load plus a blend) rather than an
+            // insert (a load plus a shuffle): shuffles are the bottleneck here.
+            *r = _mm512_castpd_ps(_mm512_mask_broadcast_f64x4(_mm512_castpd256_pd512(a), 0xF0, b));
         }
         // q[h][c], block 0: entry c of vertices 8h..8h+4; block 1: entry c + 4 of those;
         // blocks 2 and 3: the same for vertices 8h+4..8h+8.

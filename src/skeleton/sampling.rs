@@ -1,0 +1,541 @@
+//! Sampling a [`Clip`] at a time: the local pose of every joint, for one character
+//! ([`SamplingJob`], SIMD over joints) or a crowd of characters at their own times
+//! ([`CrowdSamplingJob`], written joint-major for
+//! [`CrowdLocalToModelJob`](super::CrowdLocalToModelJob)).
+//!
+//! A sample is one binary search over the clip's key times (scalar, once per character),
+//! then the interpolation formulas of the [clip module](super::clip) over the contiguous rows
+//! of the two keys around the time, whole vectors of joints at once: no gathers.
+
+use super::clip::{ChannelKind, Clip, Interpolation, Interpolations};
+use crate::dispatch::Kernel;
+use crate::kernels::algebra::quat_normalize;
+use crate::kernels::interpolate::{Interpolation as _, Nlerp, Slerp, SlerpFast};
+use crate::lanes::{MAX_LANES, Precision, Simd, Vector};
+use crate::soa::{TrsMut, expect_len};
+use crate::{Error, Kernels};
+
+/// How LINEAR rotation keys are interpolated. glTF specifies slerp; the others trade exactness
+/// for speed (for keys close together, as in sampled motion, they differ little).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LinearRotation {
+    /// Exact slerp along the shortest path ([`Kernels::quat_slerp`]'s formula and bound,
+    /// ≤ 2e-6 against the f64 reference): what glTF specifies, and the default.
+    #[default]
+    Slerp,
+    /// The fast polynomial slerp ([`Kernels::quat_slerp_fast`]'s formula, ≤ 5e-6 against the
+    /// exact slerp).
+    SlerpFast,
+    /// Normalised lerp along the shortest path ([`Kernels::quat_nlerp`]'s formula): the same
+    /// path as slerp, not at constant speed between keys (up to 0.5e-2 rad off for keys 45°
+    /// apart, 1e-4 for 10°).
+    Nlerp,
+}
+
+/// What happens to a time outside the clip's key range `[start, end]`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Wrap {
+    /// Clamped: before the first key gives the first key, after the last the last.
+    #[default]
+    Clamp,
+    /// Looping: the time is wrapped into `[start, end)` (`start + (t − start) mod (end −
+    /// start)`, computed in f64), so `end` itself gives the first key. A clip of one key
+    /// always gives it.
+    Loop,
+}
+
+/// Where a time falls on a clip's time axis, and the interpolation weights there (scalars,
+/// computed once per sample, the same on every backend).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Segment {
+    /// The key at or before the time, and the next one (the same key at or outside the ends
+    /// of the key range).
+    k0: usize,
+    k1: usize,
+    /// The key STEP gives (`k0`).
+    step: usize,
+    /// The fraction `s ∈ [0, 1]` of the way from `k0` to `k1`.
+    s: f32,
+    /// Hermite weights `[2s³ − 3s² + 1, d(s³ − 2s² + s), −2s³ + 3s², d(s³ − s²)]` of `vₖ`,
+    /// `bₖ`, `vₖ₊₁`, `aₖ₊₁` (`d` the key interval).
+    hermite: [f32; 4],
+}
+
+impl Segment {
+    /// Locates `time` (not NaN; finite when looping) on `times` (non-empty, increasing).
+    pub(crate) fn locate(times: &[f32], time: f32, wrap: Wrap) -> Segment {
+        let n = times.len();
+        let first = times.first().copied().unwrap_or(0.0);
+        let last = times.last().copied().unwrap_or(0.0);
+        let t = match wrap {
+            Wrap::Clamp => time,
+            Wrap::Loop => wrap_time(time, first, last),
+        };
+        if n < 2 || t <= first {
+            return Segment { k0: 0, k1: 0, step: 0, s: 0.0, hermite: [1.0, 0.0, 0.0, 0.0] };
+        }
+        if t >= last {
+            // The last key itself (as a segment from it to itself), so that every formula gives
+            // it exactly: slerp at the end of a segment would give its shortest-path sign.
+            return Segment {
+                k0: n - 1,
+                k1: n - 1,
+                step: n - 1,
+                s: 0.0,
+                hermite: [1.0, 0.0, 0.0, 0.0],
+            };
+        }
+        // first < t < last, so 1 ≤ i ≤ n − 1.
+        let i = times.partition_point(|x| *x <= t).clamp(1, n - 1);
+        let (t0, t1) =
+            (times.get(i - 1).copied().unwrap_or(first), times.get(i).copied().unwrap_or(last));
+        let d = t1 - t0;
+        let s = ((t - t0) / d).min(1.0);
+        let (s2, s3) = (s * s, s * s * s);
+        let hermite = [
+            2.0 * s3 - 3.0 * s2 + 1.0,
+            d * (s3 - 2.0 * s2 + s),
+            -2.0 * s3 + 3.0 * s2,
+            d * (s3 - s2),
+        ];
+        Segment { k0: i - 1, k1: i, step: i - 1, s, hermite }
+    }
+}
+
+/// `time` wrapped into `[first, last)`.
+fn wrap_time(time: f32, first: f32, last: f32) -> f32 {
+    let d = f64::from(last) - f64::from(first);
+    if !(d > 0.0) {
+        return first;
+    }
+    let u = f64::from(time) - f64::from(first);
+    let r = u - d * libm::floor(u / d);
+    let w = (f64::from(first) + r) as f32;
+    if w >= last || !(w >= first) { first } else { w }
+}
+
+/// `Ok` unless `time` cannot be sampled.
+fn check_time(time: f32, wrap: Wrap) -> Result<(), Error> {
+    if time.is_nan() {
+        return Err(Error::InvalidArgument { what: "sampling time is NaN" });
+    }
+    if wrap == Wrap::Loop && !time.is_finite() {
+        return Err(Error::InvalidArgument { what: "a looping sampling time must be finite" });
+    }
+    Ok(())
+}
+
+/// Samples every joint of a clip at one time into a local pose.
+///
+/// See the [clip module](super::clip) for the formulas; [`rotation`](Self::rotation) picks
+/// the LINEAR rotation formula and [`wrap`](Self::wrap) what happens outside the key range.
+/// Numeric behaviour: keys are used as stored (rotations are not normalised, except after a
+/// CUBICSPLINE segment, as glTF specifies); at a key time the result is exactly that key
+/// (slerp: up to the sign the shortest path gives it, as a rotation the same); NaN in a key
+/// reaches the joints and components that use it.
+///
+/// Error bound against the f64 reference of the same formulas: translation and scale
+/// (lerp, Hermite) ≤ 2 ulp of the largest term; rotation slerp ≤ 2e-6 absolute per
+/// component on unit keys, slerp-fast ≤ 5e-6, nlerp ≤ 1e-6, cubic ≤ 1e-6 relative to the
+/// Hermite terms.
+///
+/// # Errors (from [`validate`](Self::validate), before anything is written)
+/// - [`Error::LengthMismatch`] if `output` does not have one element per joint of the clip;
+/// - [`Error::InvalidArgument`] if `time` is NaN, or not finite with [`Wrap::Loop`].
+#[derive(Debug)]
+pub struct SamplingJob<'a> {
+    /// The clip.
+    pub clip: Clip<'a>,
+    /// The time, in the clip's time units (seconds for glTF).
+    pub time: f32,
+    /// Clamping or looping.
+    pub wrap: Wrap,
+    /// The LINEAR rotation formula.
+    pub rotation: LinearRotation,
+    /// The local pose, one element per joint.
+    pub output: TrsMut<'a>,
+}
+
+impl<'a> SamplingJob<'a> {
+    /// A clamped, slerping job.
+    pub fn new(clip: Clip<'a>, time: f32, output: TrsMut<'a>) -> Self {
+        SamplingJob { clip, time, wrap: Wrap::Clamp, rotation: LinearRotation::Slerp, output }
+    }
+
+    /// Checks every failure condition listed on the type.
+    pub fn validate(&self) -> Result<(), Error> {
+        expect_len("output", self.clip.joints(), self.output.len())?;
+        check_time(self.time, self.wrap)
+    }
+
+    /// Validates, then runs on the best backend in the deterministic mode.
+    pub fn run(self) -> Result<(), Error> {
+        self.run_with(Kernels::new())
+    }
+
+    /// Validates, then runs on `kernels`' backend and mode.
+    pub fn run_with(self, kernels: Kernels) -> Result<(), Error> {
+        self.validate()?;
+        let segment = Segment::locate(self.clip.times(), self.time, self.wrap);
+        kernels.run(Single {
+            clip: self.clip,
+            segment,
+            rotation: self.rotation,
+            out: self.output.c,
+        });
+        Ok(())
+    }
+}
+
+/// Samples a crowd of characters playing one clip, each at its own time, into a joint-major
+/// crowd pose: element `j · characters + c` of `output` is joint `j` of character `c`
+/// (`characters = times.len()`), the layout
+/// [`CrowdLocalToModelJob`](super::CrowdLocalToModelJob) takes.
+///
+/// Each character's result is bit for bit what [`SamplingJob`] gives for it. Characters are
+/// sampled a vector's worth at a time, SIMD over joints, into a small tile in cache (16
+/// joints × 16 characters with AVX-512), which is then transposed into the output.
+///
+/// # Errors (from [`validate`](Self::validate), before anything is written)
+/// - [`Error::LengthMismatch`] if `output` does not hold `clip.joints() · times.len()`
+///   elements;
+/// - [`Error::InvalidArgument`] if a time is NaN, or not finite with [`Wrap::Loop`], or if
+///   joints × characters overflows.
+#[derive(Debug)]
+pub struct CrowdSamplingJob<'a> {
+    /// The clip every character plays.
+    pub clip: Clip<'a>,
+    /// One time per character.
+    pub times: &'a [f32],
+    /// Clamping or looping.
+    pub wrap: Wrap,
+    /// The LINEAR rotation formula.
+    pub rotation: LinearRotation,
+    /// The crowd's local poses, joint-major.
+    pub output: TrsMut<'a>,
+}
+
+impl<'a> CrowdSamplingJob<'a> {
+    /// A clamped, slerping job.
+    pub fn new(clip: Clip<'a>, times: &'a [f32], output: TrsMut<'a>) -> Self {
+        CrowdSamplingJob { clip, times, wrap: Wrap::Clamp, rotation: LinearRotation::Slerp, output }
+    }
+
+    /// Checks every failure condition listed on the type.
+    pub fn validate(&self) -> Result<(), Error> {
+        let n = self
+            .clip
+            .joints()
+            .checked_mul(self.times.len())
+            .ok_or(Error::InvalidArgument { what: "joints × characters overflows" })?;
+        expect_len("output", n, self.output.len())?;
+        for t in self.times {
+            check_time(*t, self.wrap)?;
+        }
+        Ok(())
+    }
+
+    /// Validates, then runs on the best backend in the deterministic mode.
+    pub fn run(self) -> Result<(), Error> {
+        self.run_with(Kernels::new())
+    }
+
+    /// Validates, then runs on `kernels`' backend and mode.
+    pub fn run_with(self, kernels: Kernels) -> Result<(), Error> {
+        self.validate()?;
+        kernels.run(Crowd {
+            clip: self.clip,
+            times: self.times,
+            wrap: self.wrap,
+            rotation: self.rotation,
+            out: self.output.c,
+        });
+        Ok(())
+    }
+}
+
+struct Single<'a> {
+    clip: Clip<'a>,
+    segment: Segment,
+    rotation: LinearRotation,
+    out: [&'a mut [f32]; 10],
+}
+
+impl Kernel for Single<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        let Single { clip, segment, rotation, mut out } = self;
+        let n = clip.joints();
+        let mut j = 0;
+        while j < n {
+            let len = if n - j < S::LANES { n - j } else { S::LANES };
+            let r = sample_chunk::<S, P>(s, &clip, &segment, rotation, j, len);
+            for (o, v) in out.iter_mut().zip(r) {
+                let o = o.get_mut(j..j + len).unwrap_or_default();
+                if len == S::LANES { s.store(v, o) } else { s.store_partial(v, o) }
+            }
+            j += len;
+        }
+    }
+}
+
+struct Crowd<'a> {
+    clip: Clip<'a>,
+    times: &'a [f32],
+    wrap: Wrap,
+    rotation: LinearRotation,
+    out: [&'a mut [f32]; 10],
+}
+
+/// Floats in the crowd job's tile: 10 components × 16 joints × 16 characters at most.
+const TILE: usize = 10 * MAX_LANES * MAX_LANES;
+
+impl Kernel for Crowd<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        let Crowd { clip, times, wrap, rotation, mut out } = self;
+        let lanes = S::LANES;
+        let (joints, chars) = (clip.joints(), times.len());
+        // Tile layout: character `ch`'s component `c` for the tile's joints starts at
+        // `ch · stride + c · lanes`; so one joint's component for all characters is the
+        // stride-`stride` sequence from `c · lanes + jj`, read with one gather.
+        let stride = 10 * lanes;
+        let mut tile = [0.0f32; TILE];
+        let mut idx = [0u32; MAX_LANES];
+        for (ch, i) in idx.iter_mut().enumerate().take(lanes) {
+            *i = (ch * stride) as u32;
+        }
+        let mut segments = [Segment::default(); MAX_LANES];
+        let mut c0 = 0;
+        while c0 < chars {
+            let nc = if chars - c0 < lanes { chars - c0 } else { lanes };
+            for (seg, t) in segments.iter_mut().zip(times.get(c0..c0 + nc).unwrap_or_default()) {
+                *seg = Segment::locate(clip.times(), *t, wrap);
+            }
+            let mut j0 = 0;
+            while j0 < joints {
+                let nj = if joints - j0 < lanes { joints - j0 } else { lanes };
+                for (ch, seg) in segments.iter().enumerate().take(nc) {
+                    let r = sample_chunk::<S, P>(s, &clip, seg, rotation, j0, nj);
+                    for (c, v) in r.into_iter().enumerate() {
+                        s.store(v, tile.get_mut(ch * stride + c * lanes..).unwrap_or_default());
+                    }
+                }
+                for (c, o) in out.iter_mut().enumerate() {
+                    for jj in 0..nj {
+                        let v = s.gather(
+                            tile.get(c * lanes + jj..).unwrap_or_default(),
+                            idx.get(..nc).unwrap_or_default(),
+                        );
+                        let at = (j0 + jj) * chars + c0;
+                        let o = o.get_mut(at..at + nc).unwrap_or_default();
+                        if nc == lanes { s.store(v, o) } else { s.store_partial(v, o) }
+                    }
+                }
+                j0 += nj;
+            }
+            c0 += nc;
+        }
+    }
+}
+
+/// Joints `j..j + len` (`len ≤ LANES`) of the clip at `seg`: `[tx, ty, tz, rx, ry, rz, rw,
+/// sx, sy, sz]`.
+#[inline(always)]
+fn sample_chunk<S: Simd, P: Precision>(
+    s: S,
+    clip: &Clip<'_>,
+    seg: &Segment,
+    rotation: LinearRotation,
+    j: usize,
+    len: usize,
+) -> [S::V; 10] {
+    let [tx, ty, tz] = sample_vec3::<S, P>(s, clip, ChannelKind::Translation, seg, j, len);
+    let [rx, ry, rz, rw] = sample_rotation::<S, P>(s, clip, seg, rotation, j, len);
+    let [sx, sy, sz] = sample_vec3::<S, P>(s, clip, ChannelKind::Scale, seg, j, len);
+    [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz]
+}
+
+const STEP: u8 = Interpolation::Step.bit();
+const LINEAR: u8 = Interpolation::Linear.bit();
+const CUBIC: u8 = Interpolation::CubicSpline.bit();
+
+/// Key `k`'s `C` component rows for joints `j..j + len`.
+#[inline(always)]
+fn key<S: Simd, const C: usize>(
+    s: S,
+    data: &[f32],
+    joints: usize,
+    k: usize,
+    j: usize,
+    len: usize,
+) -> [S::V; C] {
+    let mut v = [s.splat(0.0); C];
+    for (c, v) in v.iter_mut().enumerate() {
+        let start = (k * C + c) * joints + j;
+        let x = data.get(start..start + len).unwrap_or_default();
+        *v = if len == S::LANES { s.load(x) } else { s.load_partial(x) };
+    }
+    v
+}
+
+/// Lanes whose joint is STEP, and lanes whose joint is CUBICSPLINE (per-joint modes only).
+#[inline(always)]
+fn joint_masks<S: Simd>(
+    s: S,
+    modes: Interpolations<'_>,
+    j: usize,
+    len: usize,
+) -> (<S::V as Vector>::Mask, <S::V as Vector>::Mask) {
+    let mut buf = [0.0f32; MAX_LANES];
+    match modes {
+        Interpolations::All(m) => buf = [f32::from(m as u8); MAX_LANES],
+        Interpolations::PerJoint(m) => {
+            for (b, m) in buf.iter_mut().zip(m.get(j..j + len).unwrap_or_default()) {
+                *b = f32::from(*m as u8);
+            }
+        }
+    }
+    let v = s.load(&buf);
+    (
+        v.eq(s.splat(Interpolation::Step as u8 as f32)),
+        v.eq(s.splat(Interpolation::CubicSpline as u8 as f32)),
+    )
+}
+
+/// The cubic Hermite combination `h₀·v₀ + h₁·b₀ + h₂·v₁ + h₃·a₁` (weights from the segment).
+#[inline(always)]
+fn hermite<S: Simd, P: Precision, const C: usize>(
+    s: S,
+    h: [f32; 4],
+    v0: [S::V; C],
+    b0: [S::V; C],
+    v1: [S::V; C],
+    a1: [S::V; C],
+) -> [S::V; C] {
+    let [h0, h1, h2, h3] = [s.splat(h[0]), s.splat(h[1]), s.splat(h[2]), s.splat(h[3])];
+    let mut out = v0;
+    for c in 0..C {
+        out[c] = P::mul_add(h3, a1[c], P::mul_add(h2, v1[c], P::mul_add(h1, b0[c], h0 * v0[c])));
+    }
+    out
+}
+
+/// The CUBICSPLINE value of a channel for joints `j..j + len`.
+#[inline(always)]
+fn cubic<S: Simd, P: Precision, const C: usize>(
+    s: S,
+    clip: &Clip<'_>,
+    kind: ChannelKind,
+    seg: &Segment,
+    j: usize,
+    len: usize,
+) -> [S::V; C] {
+    let ch = clip.channel(kind);
+    let n = clip.joints();
+    let v0 = key::<S, C>(s, ch.values, n, seg.k0, j, len);
+    let b0 = key::<S, C>(s, ch.out_tangents, n, seg.k0, j, len);
+    let v1 = key::<S, C>(s, ch.values, n, seg.k1, j, len);
+    let a1 = key::<S, C>(s, ch.in_tangents, n, seg.k1, j, len);
+    hermite::<S, P, C>(s, seg.hermite, v0, b0, v1, a1)
+}
+
+/// Translation or scale for joints `j..j + len`.
+#[inline(always)]
+fn sample_vec3<S: Simd, P: Precision>(
+    s: S,
+    clip: &Clip<'_>,
+    kind: ChannelKind,
+    seg: &Segment,
+    j: usize,
+    len: usize,
+) -> [S::V; 3] {
+    let ch = clip.channel(kind);
+    let modes = clip.modes(kind);
+    let n = clip.joints();
+    if modes == STEP {
+        return key::<S, 3>(s, ch.values, n, seg.step, j, len);
+    }
+    let mut out = [s.splat(0.0); 3];
+    if modes & LINEAR != 0 {
+        let a = key::<S, 3>(s, ch.values, n, seg.k0, j, len);
+        let b = key::<S, 3>(s, ch.values, n, seg.k1, j, len);
+        let t = s.splat(seg.s);
+        let u = s.splat(1.0) - t;
+        for c in 0..3 {
+            out[c] = P::mul_add(a[c], u, b[c] * t);
+        }
+    }
+    if modes == LINEAR {
+        return out;
+    }
+    if modes == CUBIC {
+        return cubic::<S, P, 3>(s, clip, kind, seg, j, len);
+    }
+    let (is_step, is_cubic) = joint_masks(s, ch.interpolation, j, len);
+    if modes & CUBIC != 0 {
+        let h = cubic::<S, P, 3>(s, clip, kind, seg, j, len);
+        for c in 0..3 {
+            out[c] = S::V::select(is_cubic, h[c], out[c]);
+        }
+    }
+    if modes & STEP != 0 {
+        let st = key::<S, 3>(s, ch.values, n, seg.step, j, len);
+        for c in 0..3 {
+            out[c] = S::V::select(is_step, st[c], out[c]);
+        }
+    }
+    out
+}
+
+/// Rotation for joints `j..j + len`.
+#[inline(always)]
+fn sample_rotation<S: Simd, P: Precision>(
+    s: S,
+    clip: &Clip<'_>,
+    seg: &Segment,
+    rotation: LinearRotation,
+    j: usize,
+    len: usize,
+) -> [S::V; 4] {
+    let kind = ChannelKind::Rotation;
+    let ch = clip.channel(kind);
+    let modes = clip.modes(kind);
+    let n = clip.joints();
+    if modes == STEP {
+        return key::<S, 4>(s, ch.values, n, seg.step, j, len);
+    }
+    let mut out = [s.splat(0.0); 4];
+    if modes & LINEAR != 0 {
+        let a = key::<S, 4>(s, ch.values, n, seg.k0, j, len);
+        let b = key::<S, 4>(s, ch.values, n, seg.k1, j, len);
+        let t = s.splat(seg.s);
+        out = match rotation {
+            LinearRotation::Slerp => Slerp::eval::<S::V, P>(a, b, t),
+            LinearRotation::SlerpFast => SlerpFast::eval::<S::V, P>(a, b, t),
+            LinearRotation::Nlerp => Nlerp::eval::<S::V, P>(a, b, t),
+        };
+    }
+    if modes == LINEAR {
+        return out;
+    }
+    if modes == CUBIC {
+        return quat_normalize::<S::V, P>(cubic::<S, P, 4>(s, clip, kind, seg, j, len));
+    }
+    let (is_step, is_cubic) = joint_masks(s, ch.interpolation, j, len);
+    if modes & CUBIC != 0 {
+        let h = quat_normalize::<S::V, P>(cubic::<S, P, 4>(s, clip, kind, seg, j, len));
+        for c in 0..4 {
+            out[c] = S::V::select(is_cubic, h[c], out[c]);
+        }
+    }
+    if modes & STEP != 0 {
+        let st = key::<S, 4>(s, ch.values, n, seg.step, j, len);
+        for c in 0..4 {
+            out[c] = S::V::select(is_step, st[c], out[c]);
+        }
+    }
+    out
+}
