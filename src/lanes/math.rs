@@ -34,7 +34,7 @@
 //! - [`asin`], [`acos`]: NaN for `|x| > 1` (including `1 + ε`), ±∞ and NaN;
 //!   `asin(±1) = ±π/2`, `acos(1) = 0`, `acos(−1) = π` (the `f32` nearest to each), `asin(±0) = ±0`.
 
-use super::Vector;
+use super::{Mask, Vector};
 
 /// 1.5·2²³: adding and subtracting it rounds to the nearest integer (ties to even) for
 /// `|x| < 2²²`, and leaves that integer, offset by a multiple of 4, in the low mantissa bits.
@@ -65,8 +65,12 @@ pub(crate) fn sin_cos<V: Vector>(x: V) -> (V, V) {
     let t = x * c(core::f32::consts::FRAC_2_PI) + c(ROUND_MAGIC);
     let k = t - c(ROUND_MAGIC);
     let r = ((x - k * c(PIO2_HI)) - k * c(PIO2_MID)) - k * c(PIO2_LO);
-    // Bounded polynomials for huge inputs; NaN stays NaN (compare-and-select min/max).
-    let r = r.max(c(-R_MAX)).min(c(R_MAX));
+    // Bounded polynomials for huge inputs: a rare path, and the identity for every lane
+    // with |r| ≤ R_MAX (so no lane depends on its neighbours). NaN stays NaN.
+    let mut r = r;
+    if c(R_MAX).lt(r.abs()).any() {
+        r = r.max(c(-R_MAX)).min(c(R_MAX));
+    }
     let r2 = r * r;
     // sin r = r·(1 + r²·(s1 + r²·(s2 + r²·s3))): the product form keeps sin(−0) = −0.
     let sp = (c(-1.951_529_6e-4) * r2 + c(8.332_161e-3)) * r2 + c(-1.666_665_5e-1);
@@ -74,14 +78,15 @@ pub(crate) fn sin_cos<V: Vector>(x: V) -> (V, V) {
     // cos r = 1 − r²/2 + r⁴·(c1 + r²·(c2 + r²·c3))
     let cp = (c(2.443_315_7e-5) * r2 + c(-1.388_731_6e-3)) * r2 + c(4.166_664_6e-2);
     let cos_r = (c(1.0) - r2 * c(0.5)) + r2 * r2 * cp;
-    // The quadrant k mod 4 sits in the low bits of t's mantissa (ROUND_MAGIC ≡ 0 mod 4).
+    // The quadrant k mod 4 sits in the low bits of t's mantissa (ROUND_MAGIC ≡ 0 mod 4):
+    // k = 0, 1, 2, 3 give sin x = sin r, cos r, −sin r, −cos r and cos x = cos r, −sin r,
+    // −cos r, sin r; that is, select by bit 0 (with −sin r for the cosine), then negate
+    // both by bit 1.
     let odd = t.bits_set(1);
-    let (s, co) = (V::select(odd, cos_r, sin_r), V::select(odd, sin_r, cos_r));
-    let sin_neg = t.bits_set(2);
-    let cos_neg = (odd | sin_neg) & !(odd & sin_neg);
-    let neg = c(-0.0);
-    let zero = c(0.0);
-    (s.flip_sign(V::select(sin_neg, neg, zero)), co.flip_sign(V::select(cos_neg, neg, zero)))
+    let s = V::select(odd, cos_r, sin_r);
+    let co = V::select(odd, -sin_r, cos_r);
+    let neg = V::select(t.bits_set(2), c(-0.0), c(0.0));
+    (s.flip_sign(neg), co.flip_sign(neg))
 }
 
 /// Arc tangent of `y / x` by quadrant, `atan2(y, x)`, in `[−π, π]`.
