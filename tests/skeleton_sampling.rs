@@ -147,7 +147,7 @@ fn random_value(
         Scale => [0; 4].map(|_| rng.uniform(0.5, 2.0)),
         Rotation => {
             let q = match prev {
-                Some(p) if rng.next_u64() % 2 == 0 => {
+                Some(p) if rng.next_u64().is_multiple_of(2) => {
                     let spread = rng.uniform(0.0, 0.5);
                     unit_quat_near(rng, p, spread)
                 }
@@ -161,7 +161,7 @@ fn random_value(
                 }
                 // Random signs otherwise: slerp and nlerp must take the shortest path.
                 (CubicSpline, _) => q,
-                _ if rng.next_u64() % 3 == 0 => q.map(|c| -c),
+                _ if rng.next_u64().is_multiple_of(3) => q.map(|c| -c),
                 _ => q,
             }
         }
@@ -771,13 +771,13 @@ fn random_tracks(rng: &mut Rng, joints: usize, modes: &[Interpolation]) -> Vec<(
     let mut tracks = Vec::new();
     for j in 0..joints {
         for kind in ChannelKind::ALL {
-            if rng.next_u64() % 4 == 0 {
+            if rng.next_u64().is_multiple_of(4) {
                 continue; // no track: the rest pose
             }
             let mode = modes[(rng.next_u64() % modes.len() as u64) as usize];
             let mut times: Vec<f32> = (0..1 + rng.next_u64() % 6)
                 .map(|_| {
-                    if rng.next_u64() % 2 == 0 {
+                    if rng.next_u64().is_multiple_of(2) {
                         pool[(rng.next_u64() % pool.len() as u64) as usize]
                     } else {
                         rng.uniform(0.0, 4.0) as f32

@@ -77,8 +77,9 @@ fn general_palette(rng: &mut Rng, n: usize) -> Vec<PaletteMatrix> {
         .map(|_| {
             let q = rng.unit_quat();
             let t = [0; 3].map(|_| rng.uniform(-10.0, 10.0));
-            let s = [0; 3]
-                .map(|_| rng.uniform(0.3, 3.0) * if rng.next_u64() % 5 == 0 { -1.0 } else { 1.0 });
+            let s = [0; 3].map(|_| {
+                rng.uniform(0.3, 3.0) * if rng.next_u64().is_multiple_of(5) { -1.0 } else { 1.0 }
+            });
             record_of(&reference::trs_to_affine(
                 Vec3::new(t[0], t[1], t[2]),
                 Quat::from_xyzw(q),
@@ -493,6 +494,8 @@ fn accuracy_over_a_million_vertices() {
 #[test]
 fn palette_jobs_match_the_reference() {
     let mut rng = Rng(11);
+    // Measured maxima: palette, normal palette, dq real, dq dual.
+    let mut worst = [0.0f64; 4];
     for n in [0usize, 1, 5, 16, 17, 64, 300] {
         let models = general_palette(&mut rng, n);
         let binds = general_palette(&mut rng, n);
@@ -520,11 +523,13 @@ fn palette_jobs_match_the_reference() {
                     * max_abs(&bf[j]).max(reference::affine_translation(&bf[j]).length() + 1.0);
                 let e = mat_of(&pal[j]).max_abs_diff(&want[j]) / scale;
                 assert!(e <= 2e-7, "{k:?} palette {j}: {e:e}");
+                worst[0] = worst[0].max(e);
                 let nm = reference::normal_matrix(&reference::affine_linear(&want[j]));
                 let got = reference::affine_linear(&mat_of(&np[j]));
                 let nmax = nm.m.iter().flatten().fold(0.0f64, |a, x| a.max(x.abs()));
                 let e = got.max_abs_diff(&nm) / nmax;
                 assert!(e <= 4e-6, "{k:?} normal palette {j}: {e:e}");
+                worst[1] = worst[1].max(e);
                 assert_eq!(&np[j].0[9..], &[0.0; 7], "normal record translation and spare");
             }
             let dq = dq_palette_of(k, &rigid);
@@ -534,9 +539,14 @@ fn palette_jobs_match_the_reference() {
                 let t = w.translation().length();
                 let ed = g.dual.max_abs_diff(w.dual).min(g.dual.max_abs_diff(-w.dual)) / (1.0 + t);
                 assert!(er <= 1e-6 && ed <= 1e-6, "{k:?} dq {j}: {er:e} {ed:e}");
+                (worst[2], worst[3]) = (worst[2].max(er), worst[3].max(ed));
             }
         }
     }
+    eprintln!(
+        "palette {:.2e}, normal palette {:.2e} (condition numbers up to 100), dq real {:.2e}, dq dual {:.2e}",
+        worst[0], worst[1], worst[2], worst[3]
+    );
 }
 
 /// The whole chain for DQS: matrix palette → dual-quaternion palette job → DQS, against the
@@ -701,7 +711,7 @@ fn candy_wrapper() {
         .collect();
     let pos = Soa::from_rows(&rows);
     let (j0, j1) = (vec![0u16; 24], vec![1u16; 24]);
-    let half = vec![0.5f32; 24];
+    let half = [0.5f32; 24];
     for k in every_backend_and_mode() {
         let radius = |s: &Soa<3>, i: usize| {
             let r = s.row(i);
@@ -920,7 +930,7 @@ fn expect_err(err: Error, f: impl FnOnce(quatlanes::Vec3sMut<'_>) -> Result<(), 
     assert!(out.c.iter().flatten().all(|x| x.is_nan()), "written despite the error");
 }
 
-fn jw<'a>(s: &'a Setup) -> ([&'a [u16]; 2], [&'a [f32]; 2]) {
+fn jw(s: &Setup) -> ([&[u16]; 2], [&[f32]; 2]) {
     ([&s.joints[0], &s.joints[1]], [&s.weights[0], &s.weights[1]])
 }
 

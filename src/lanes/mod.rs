@@ -101,11 +101,6 @@ pub(crate) trait Vector:
     /// `1 / self` from the hardware estimate refined by Newton steps (fast mode only).
     fn recip_fast(self) -> Self;
 
-    /// `self > o`.
-    #[inline(always)]
-    fn gt(self, o: Self) -> Self::Mask {
-        o.lt(self)
-    }
     /// `self >= o`.
     #[inline(always)]
     fn ge(self, o: Self) -> Self::Mask {
@@ -121,11 +116,6 @@ pub(crate) trait Vector:
     #[inline(always)]
     fn max(self, o: Self) -> Self {
         Self::select(self.lt(o), o, self)
-    }
-    /// `|self|` with the sign of `sign_of`.
-    #[inline(always)]
-    fn copysign(self, sign_of: Self) -> Self {
-        self.abs().flip_sign(sign_of)
     }
 }
 

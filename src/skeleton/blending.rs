@@ -240,8 +240,8 @@ impl Kernel for Blend<'_> {
                 }
                 let q = [pose[3], pose[4], pose[5], pose[6]];
                 let k = P::rsqrt(quat_dot(q, q));
-                for c in 3..7 {
-                    pose[c] = pose[c] * k;
+                for c in pose.iter_mut().take(7).skip(3) {
+                    *c = *c * k;
                 }
                 if let Some(r) = r {
                     let none = total.le(zero);

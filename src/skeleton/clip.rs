@@ -265,7 +265,7 @@ fn check_times(times: &[f32]) -> Result<(), Error> {
             what: "clip key times must be finite (no NaN or infinity)",
         });
     }
-    if times.windows(2).any(|w| !(w[0] < w[1])) {
+    if times.windows(2).any(|w| w[0].partial_cmp(&w[1]) != Some(core::cmp::Ordering::Less)) {
         return Err(Error::InvalidArgument { what: "clip key times must be strictly increasing" });
     }
     Ok(())
@@ -463,7 +463,10 @@ mod owned {
                 if t.times.iter().any(|x| !x.is_finite()) {
                     return bad("key times must be finite (no NaN or infinity)");
                 }
-                if t.times.windows(2).any(|w| !(w[0] < w[1])) {
+                if t.times
+                    .windows(2)
+                    .any(|w| w[0].partial_cmp(&w[1]) != Some(core::cmp::Ordering::Less))
+                {
                     return bad("key times must be strictly increasing");
                 }
                 let per_key = t.kind.components()

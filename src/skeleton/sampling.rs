@@ -105,13 +105,15 @@ impl Segment {
 /// `time` wrapped into `[first, last)`.
 fn wrap_time(time: f32, first: f32, last: f32) -> f32 {
     let d = f64::from(last) - f64::from(first);
-    if !(d > 0.0) {
+    // Written so that NaN takes the early return too.
+    if d.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
         return first;
     }
     let u = f64::from(time) - f64::from(first);
     let r = u - d * libm::floor(u / d);
     let w = (f64::from(first) + r) as f32;
-    if w >= last || !(w >= first) { first } else { w }
+    let below = w.partial_cmp(&first).is_none_or(|o| o == core::cmp::Ordering::Less);
+    if w >= last || below { first } else { w }
 }
 
 /// `Ok` unless `time` cannot be sampled.

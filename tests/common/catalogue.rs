@@ -7,12 +7,15 @@ use quatlanes::{
     Vec2s, Vec2sMut, Vec3s, Vec3sMut,
 };
 
+/// A kernel call over input streams and output streams.
+pub type Run = fn(Kernels, &[&[f32]], &mut [Vec<f32>]) -> Result<(), Error>;
+
 /// One kernel: its name, how many `f32` input and output streams it takes, and the call.
 pub struct Entry {
     pub name: &'static str,
     pub inputs: usize,
     pub outputs: usize,
-    pub run: fn(Kernels, &[&[f32]], &mut [Vec<f32>]) -> Result<(), Error>,
+    pub run: Run,
 }
 
 macro_rules! view {
@@ -132,12 +135,8 @@ pub fn entries() -> Vec<Entry> {
         entry!("quat_inverse", 4, 4, |k, s, o| k.quat_inverse(view!(quat, s, 0), out!(quat, o))),
         entry!("quat_normalize", 4, 4, |k, s, o| k
             .quat_normalize(view!(quat, s, 0), out!(quat, o))),
-        entry!("quat_dot", 8, 1, |k, s, o| k.quat_dot(
-            view!(quat, s, 0),
-            view!(quat, s, 4),
-            &mut o[0]
-        )),
-        entry!("quat_length", 4, 1, |k, s, o| k.quat_length(view!(quat, s, 0), &mut o[0])),
+        entry!("quat_dot", 8, 1, |k, s, o| k.quat_dot(view!(quat, s, 0), view!(quat, s, 4), o[0])),
+        entry!("quat_length", 4, 1, |k, s, o| k.quat_length(view!(quat, s, 0), o[0])),
         entry!("quat_to_mat3", 4, 9, |k, s, o| k.quat_to_mat3(view!(quat, s, 0), out!(mat3, o))),
         entry!("quat_to_affine", 4, 12, |k, s, o| k
             .quat_to_affine(view!(quat, s, 0), out!(affine, o))),
@@ -217,9 +216,9 @@ pub fn entries() -> Vec<Entry> {
             let [a, b, ..] = o else { unreachable!() };
             k.sin_cos(s[0], a, b)
         }),
-        entry!("atan2", 2, 1, |k, s, o| k.atan2(s[0], s[1], &mut o[0])),
-        entry!("asin", 1, 1, |k, s, o| k.asin(s[0], &mut o[0])),
-        entry!("acos", 1, 1, |k, s, o| k.acos(s[0], &mut o[0])),
+        entry!("atan2", 2, 1, |k, s, o| k.atan2(s[0], s[1], o[0])),
+        entry!("asin", 1, 1, |k, s, o| k.asin(s[0], o[0])),
+        entry!("acos", 1, 1, |k, s, o| k.acos(s[0], o[0])),
     ]
 }
 
@@ -242,11 +241,11 @@ pub fn euler_run(
         2 => k.quat_to_euler(order, view!(quat, s, 0), out!(vec3, out), &mut flags)?,
         _ => k.mat3_to_euler(order, view!(mat3, s, 0), out!(vec3, out), &mut flags)?,
     }
-    if which >= 2 {
-        if let Some(last) = o.last_mut() {
-            for (d, f) in last.iter_mut().zip(&flags) {
-                *d = if *f { 1.0 } else { 0.0 };
-            }
+    if which >= 2
+        && let Some(last) = o.last_mut()
+    {
+        for (d, f) in last.iter_mut().zip(&flags) {
+            *d = if *f { 1.0 } else { 0.0 };
         }
     }
     Ok(())
