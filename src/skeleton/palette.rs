@@ -92,9 +92,9 @@ impl PaletteDualQuat {
 /// Numbers: NaN or infinite entries propagate to the entries they touch; a singular linear
 /// part gives infinite or NaN normal-palette entries, never a panic. The spare record
 /// entries are written as zero. Error bound against the f64 reference, both modes:
-/// ≤ 2e-7 · ‖M‖·‖B‖ per entry (max-abs norms of the two factors; translations count with
-/// the factor 1 + ‖t‖), the normal palette ≤ 4e-7 relative to its largest entry for
-/// condition numbers below 10.
+/// ≤ 2e-7 · ‖M‖·‖B‖ per entry (max-abs norms of the two factors, each at least `1 + |t|`;
+/// measured 3.0e-8); the normal palette ≤ 4e-6 relative to its largest entry for linear
+/// parts of condition number up to 100 (measured 4.0e-7).
 #[derive(Debug)]
 pub struct SkinningPaletteJob<'a> {
     /// Model-space joint transforms.
