@@ -272,10 +272,10 @@ fn small_and_large_angles() {
         assert!(e <= TO_QUAT_BOUND.of(k), "{k:?}: {e:e}");
         // Tiny angles: x, y, z are relatively accurate, w = 1.
         let q = to_quat(k, &axis, &angles);
-        for i in 0..4 {
-            let want = Quat::from_axis_angle(v64(axis.row(i)), f64::from(angles[i]));
+        for (i, &t) in angles.iter().enumerate().take(4) {
+            let want = Quat::from_axis_angle(v64(axis.row(i)), f64::from(t));
             for (c, w) in q.row(i).into_iter().zip(want.to_xyzw()) {
-                assert_close_ulps(c, w, 4.0, &format!("{k:?}: angle {}", angles[i]));
+                assert_close_ulps(c, w, 4.0, &format!("{k:?}: angle {t}"));
             }
         }
     }
@@ -557,14 +557,9 @@ fn rotvec_round_trips_near_zero_are_exact_to_ulps() {
     let v = Soa::from_rows(&rows);
     for k in every_backend_and_mode() {
         let back = quat_to_rotvec(k, &rotvec_to_quat(k, &v));
-        for i in 0..rows.len() {
-            for (c, w) in back.row(i).into_iter().zip(rows[i]) {
-                assert_close_ulps(
-                    c,
-                    f64::from(w),
-                    4.0,
-                    &format!("{k:?}: round trip of {:?}", rows[i]),
-                );
+        for (i, row) in rows.iter().enumerate() {
+            for (c, w) in back.row(i).into_iter().zip(*row) {
+                assert_close_ulps(c, f64::from(w), 4.0, &format!("{k:?}: round trip of {:?}", row));
             }
         }
         // Straight from the quaternion of a tiny rotation: relative accuracy too.
@@ -604,9 +599,9 @@ fn conversions_agree_with_each_other() {
         let b = rotvec_to_quat(k, &rotvecs);
         let v = quat_to_rotvec(k, &a);
         let (axis, angle) = to_axis_angle(k, &a);
-        for i in 0..n {
+        for (i, &t) in angle.iter().enumerate() {
             assert!(q64(a.row(i)).max_abs_diff(q64(b.row(i))) <= 1e-6, "{k:?}");
-            let av = v64(axis.row(i)) * f64::from(angle[i]);
+            let av = v64(axis.row(i)) * f64::from(t);
             assert!(av.max_abs_diff(v64(v.row(i))) <= 1e-6, "{k:?}");
         }
     }
@@ -631,7 +626,7 @@ fn mixed_vec3(n: usize, rng: &mut Rng, len: f64) -> Vec<[f32; 3]> {
     (0..n)
         .map(|_| {
             let r = rng.next_u64();
-            if r % 6 == 0 {
+            if r.is_multiple_of(6) {
                 SPECIAL[(r >> 8) as usize % SPECIAL.len()]
             } else {
                 [0; 3].map(|_| rng.uniform(-len, len) as f32)

@@ -365,7 +365,7 @@ fn mixed_inputs(n: usize, rng: &mut Rng, lo: f64, hi: f64) -> Vec<f32> {
     (0..n)
         .map(|_| {
             let r = rng.next_u64();
-            if r % 7 == 0 {
+            if r.is_multiple_of(7) {
                 SPECIAL[(r >> 8) as usize % SPECIAL.len()]
             } else {
                 rng.uniform(lo, hi) as f32
