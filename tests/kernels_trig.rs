@@ -360,8 +360,9 @@ fn asin_acos_special_values() {
 
 /// Random values with special ones mixed in.
 fn mixed_inputs(n: usize, rng: &mut Rng, lo: f64, hi: f64) -> Vec<f32> {
-    const SPECIAL: [f32; 8] =
-        [0.0, -0.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, 1.0, -1.0, 1e-40];
+    // Huge finite values take sin_cos's clamping path.
+    const SPECIAL: [f32; 10] =
+        [0.0, -0.0, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, 1.0, -1.0, 1e-40, 1e30, -3e9];
     (0..n)
         .map(|_| {
             let r = rng.next_u64();
@@ -405,6 +406,11 @@ fn element_results_do_not_depend_on_position() {
         let (s, c) = run_sin_cos(k, &x);
         assert!(s.iter().all(|&e| e.to_bits() == s[0].to_bits()));
         assert!(c.iter().all(|&e| e.to_bits() == c[0].to_bits()));
+        // Next to huge inputs (which take the clamping path), the same bits again.
+        let mut y = vec![3e9f32; 37];
+        y[20] = v;
+        let (s2, c2) = run_sin_cos(k, &y);
+        assert_eq!((s2[20].to_bits(), c2[20].to_bits()), (s[0].to_bits(), c[0].to_bits()), "{k:?}");
     }
 }
 
