@@ -12,15 +12,15 @@
 //!
 //! | operation                       | inputs                  | bound (measured) |
 //! |---------------------------------|-------------------------|------------------|
-//! | [`Kernels::axis_angle_to_quat`] | non-zero axis, `|θ| ≤ 2·10⁵` | 3e-7 / 4e-7 (2.1e-7 / 3.0e-7) |
+//! | [`Kernels::axis_angle_to_quat`] | non-zero axis, −2·10⁵ ≤ θ ≤ 2·10⁵ | 3e-7 / 4e-7 (2.1e-7 / 3.0e-7) |
 //! | [`Kernels::quat_to_axis_angle`] | non-zero `q`, axis      | 3e-7 / 4e-7 (1.5e-7 / 2.5e-7) |
 //! | [`Kernels::quat_to_axis_angle`] | non-zero `q`, angle     | 5e-7 (3.8e-7) |
-//! | [`Kernels::rotvec_to_quat`]     | `|v| ≤ π`               | 3e-7 (1.8e-7 / 2.7e-7) |
-//! | [`Kernels::rotvec_to_quat`]     | `|v| ≤ 4π`              | 1e-6 (6.4e-7) |
-//! | [`Kernels::rotvec_to_quat`]     | any `|v|`               | 3e-7 + 8e-8·|v| (slope 6.2e-8) |
+//! | [`Kernels::rotvec_to_quat`]     | ‖v‖ ≤ π                 | 3e-7 (1.8e-7 / 2.7e-7) |
+//! | [`Kernels::rotvec_to_quat`]     | ‖v‖ ≤ 4π                | 1e-6 (6.4e-7) |
+//! | [`Kernels::rotvec_to_quat`]     | any ‖v‖                 | 3e-7 + 8e-8·‖v‖ (slope 6.2e-8) |
 //! | [`Kernels::quat_to_rotvec`]     | non-zero `q`            | 8e-7 / 1.2e-6 (6.0e-7 / 7.8e-7) |
 //!
-//! The growth of the rotation-vector → quaternion error with `|v|` is the rounding of
+//! The growth of the rotation-vector → quaternion error with ‖v‖ is the rounding of
 //! `θ = sqrt(x² + y² + z²)` in `f32` (up to 1.5e-7 relative), which moves `θ/2` by up to
 //! 7.5e-8·θ; the reference computes `θ` in f64 from the same inputs. Axis-angle input has no
 //! such term (the angle is given).
