@@ -115,3 +115,63 @@ pub(super) fn gather_dual_quats_lanewise<S: Simd>(
     }
     out.load(s)
 }
+
+/// The chunk loop of the skinning jobs over SoA streams, like [`map`](super::map): `f` gets
+/// one chunk's joint-index and weight slices (for [`Simd::blend_matrices`] and
+/// [`Simd::gather_dual_quats`], at most `LANES` long) and its loaded input vectors, and
+/// returns the output vectors. Whole chunks use full loads and stores; the last partial
+/// chunk zero-padded loads and a store of just its lanes, so a vertex's result never depends
+/// on its position. `n` is the shortest of all the streams, so no access is out of bounds
+/// even for uneven lengths (the jobs reject those first).
+#[inline(always)]
+pub(crate) fn map_skin<S: Simd, const K: usize, const I: usize, const O: usize>(
+    s: S,
+    joints: &[&[u16]; K],
+    weights: &[&[f32]; K],
+    inputs: [&[f32]; I],
+    mut outputs: [&mut [f32]; O],
+    f: impl Fn(&[&[u16]; K], &[&[f32]; K], [S::V; I]) -> [S::V; O],
+) {
+    let mut n = usize::MAX;
+    for x in joints {
+        n = n.min(x.len());
+    }
+    for x in weights.iter().chain(&inputs) {
+        n = n.min(x.len());
+    }
+    for x in &outputs {
+        n = n.min(x.len());
+    }
+    if n == usize::MAX {
+        return;
+    }
+    let lanes = S::LANES;
+    let mut j: [&[u16]; K] = [&[]; K];
+    let mut w: [&[f32]; K] = [&[]; K];
+    let mut v = [s.splat(0.0); I];
+    let mut i = 0;
+    while i < n {
+        let end = if n - i >= lanes { i + lanes } else { n };
+        let full = end - i == lanes;
+        for (d, x) in j.iter_mut().zip(joints) {
+            // SAFETY: `i < end <= n`, and every stream holds at least `n` values.
+            *d = unsafe { x.get_unchecked(i..end) };
+        }
+        for (d, x) in w.iter_mut().zip(weights) {
+            // SAFETY: as above.
+            *d = unsafe { x.get_unchecked(i..end) };
+        }
+        for (v, x) in v.iter_mut().zip(&inputs) {
+            // SAFETY: as above.
+            let x = unsafe { x.get_unchecked(i..end) };
+            *v = if full { s.load(x) } else { s.load_partial(x) };
+        }
+        let r = f(&j, &w, v);
+        for (o, r) in outputs.iter_mut().zip(r) {
+            // SAFETY: as above, for the output streams.
+            let o = unsafe { o.get_unchecked_mut(i..end) };
+            if full { s.store(r, o) } else { s.store_partial(r, o) }
+        }
+        i = end;
+    }
+}

@@ -8,7 +8,7 @@ use super::{PaletteDualQuat, PaletteMatrix};
 use crate::dispatch::Kernel;
 use crate::kernels::algebra::{cross, quat_dot, quat_mul, rotate};
 use crate::kernels::quat_matrix::mat3_to_quat;
-use crate::lanes::{MAX_LANES, Precision, Simd, Vector};
+use crate::lanes::{self, MAX_LANES, Precision, Simd, Vector};
 use crate::soa::expect_len;
 use crate::{Error, Kernels};
 
@@ -227,33 +227,86 @@ impl<const K: usize> Kernel for Dqs<'_, K> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        let DqsJob {
-            palette,
-            joints,
-            weights,
-            positions,
-            mut out_positions,
-            mut normals,
-            mut tangents,
-        } = self.job;
-        let n = positions.len();
-        let mut i = 0;
-        while i < n {
-            let end = if n - i > S::LANES { i + S::LANES } else { n };
-            let j = chunk_of(&joints, i, end);
-            let w = chunk_of(&weights, i, end);
-            let [r, d] = blend::<S, P, K>(s, palette, &j, &w);
-            let p = load3(s, &positions, i, end);
-            store3(s, &mut out_positions, i, end, transform_point(r, d, p));
-            if let Some((src, dst)) = &mut normals {
-                let v = load3(s, src, i, end);
-                store3(s, dst, i, end, rotate(r, v));
+        use Vec3Stream::Soa as In;
+        use Vec3StreamMut::Soa as Out;
+        let DqsJob { palette, joints, weights, positions, out_positions, normals, tangents } =
+            self.job;
+        // SoA streams (the fast path): one chunk loop over plain slices per combination of
+        // streams; anything strided takes the general loop.
+        match (positions, out_positions, normals, tangents) {
+            (In(p), Out(op), None, None) => {
+                lanes::map_skin(
+                    s,
+                    &joints,
+                    &weights,
+                    p.c,
+                    op.c,
+                    #[inline(always)]
+                    |j, w, p| {
+                        let [r, d] = blend::<S, P, K>(s, palette, j, w);
+                        transform_point(r, d, p)
+                    },
+                );
             }
-            if let Some((src, dst)) = &mut tangents {
-                let v = load3(s, src, i, end);
-                store3(s, dst, i, end, rotate(r, v));
+            (In(p), Out(op), Some((In(n), Out(on))), None)
+            | (In(p), Out(op), None, Some((In(n), Out(on)))) => {
+                let ([px, py, pz], [nx, ny, nz]) = (p.c, n.c);
+                let ([a, b, c], [d, e, f]) = (op.c, on.c);
+                lanes::map_skin(
+                    s,
+                    &joints,
+                    &weights,
+                    [px, py, pz, nx, ny, nz],
+                    [a, b, c, d, e, f],
+                    #[inline(always)]
+                    |j, w, [x, y, z, u, v, t]| {
+                        let [r, d] = blend::<S, P, K>(s, palette, j, w);
+                        let [a, b, c] = transform_point(r, d, [x, y, z]);
+                        let [d, e, f] = rotate(r, [u, v, t]);
+                        [a, b, c, d, e, f]
+                    },
+                );
             }
-            i = end;
+            (In(p), Out(op), Some((In(n), Out(on))), Some((In(t), Out(ot)))) => {
+                let ([px, py, pz], [nx, ny, nz], [tx, ty, tz]) = (p.c, n.c, t.c);
+                let ([a, b, c], [d, e, f], [g, h, k]) = (op.c, on.c, ot.c);
+                lanes::map_skin(
+                    s,
+                    &joints,
+                    &weights,
+                    [px, py, pz, nx, ny, nz, tx, ty, tz],
+                    [a, b, c, d, e, f, g, h, k],
+                    #[inline(always)]
+                    |j, w, [x, y, z, u, v, t, q, o, m]| {
+                        let [r, d] = blend::<S, P, K>(s, palette, j, w);
+                        let [a, b, c] = transform_point(r, d, [x, y, z]);
+                        let [d, e, f] = rotate(r, [u, v, t]);
+                        let [g, h, k] = rotate(r, [q, o, m]);
+                        [a, b, c, d, e, f, g, h, k]
+                    },
+                );
+            }
+            (positions, mut out_positions, mut normals, mut tangents) => {
+                let n = positions.len();
+                let mut i = 0;
+                while i < n {
+                    let end = if n - i > S::LANES { i + S::LANES } else { n };
+                    let j = chunk_of(&joints, i, end);
+                    let w = chunk_of(&weights, i, end);
+                    let [r, d] = blend::<S, P, K>(s, palette, &j, &w);
+                    let p = load3(s, &positions, i, end);
+                    store3(s, &mut out_positions, i, end, transform_point(r, d, p));
+                    if let Some((src, dst)) = &mut normals {
+                        let v = load3(s, src, i, end);
+                        store3(s, dst, i, end, rotate(r, v));
+                    }
+                    if let Some((src, dst)) = &mut tangents {
+                        let v = load3(s, src, i, end);
+                        store3(s, dst, i, end, rotate(r, v));
+                    }
+                    i = end;
+                }
+            }
         }
     }
 }

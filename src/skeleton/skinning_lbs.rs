@@ -5,7 +5,7 @@ use super::skinning_streams::{
     Vec3Stream, Vec3StreamMut, chunk_of, load3, store3, validate_joints, validate_lengths,
 };
 use crate::dispatch::Kernel;
-use crate::lanes::{Precision, Simd, Vector};
+use crate::lanes::{self, Precision, Simd, Vector};
 use crate::{Error, Kernels};
 
 /// Linear blend skinning with `K` influences per vertex (any `K ≥ 1`; specialised at compile
@@ -154,40 +154,130 @@ impl<const K: usize> Kernel for Lbs<'_, K> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
+        use Vec3Stream::Soa as In;
+        use Vec3StreamMut::Soa as Out;
         let LbsJob {
             palette,
             normal_palette,
             joints,
             weights,
             positions,
-            mut out_positions,
-            mut normals,
-            mut tangents,
+            out_positions,
+            normals,
+            tangents,
         } = self.job;
-        let n = positions.len();
-        let mut i = 0;
-        while i < n {
-            let end = if n - i > S::LANES { i + S::LANES } else { n };
-            let j = chunk_of(&joints, i, end);
-            let w = chunk_of(&weights, i, end);
-            let m = s.blend_matrices::<P, K>(palette, &j, &w);
-            let p = load3(s, &positions, i, end);
-            store3(s, &mut out_positions, i, end, transform_point::<S::V, P>(&m, p));
-            if let Some((src, dst)) = &mut normals {
-                let v = load3(s, src, i, end);
-                let r = match normal_palette {
-                    Some(np) => {
-                        transform_vector::<S::V, P>(&s.blend_matrices::<P, K>(np, &j, &w), v)
+        // SoA streams (the fast path): one chunk loop over plain slices per combination of
+        // streams; anything strided takes the general loop.
+        match (positions, out_positions, normals, tangents) {
+            (In(p), Out(op), None, None) => {
+                lanes::map_skin(
+                    s,
+                    &joints,
+                    &weights,
+                    p.c,
+                    op.c,
+                    #[inline(always)]
+                    |j, w, [x, y, z]| {
+                        let m = s.blend_matrices::<P, K>(palette, j, w);
+                        transform_point::<S::V, P>(&m, [x, y, z])
+                    },
+                );
+            }
+            (In(p), Out(op), Some((In(n), Out(on))), None) => {
+                let ([px, py, pz], [nx, ny, nz]) = (p.c, n.c);
+                let ([a, b, c], [d, e, f]) = (op.c, on.c);
+                lanes::map_skin(
+                    s,
+                    &joints,
+                    &weights,
+                    [px, py, pz, nx, ny, nz],
+                    [a, b, c, d, e, f],
+                    #[inline(always)]
+                    |j, w, [x, y, z, u, v, t]| {
+                        let m = s.blend_matrices::<P, K>(palette, j, w);
+                        let [a, b, c] = transform_point::<S::V, P>(&m, [x, y, z]);
+                        let [d, e, f] = match normal_palette {
+                            Some(np) => transform_vector::<S::V, P>(
+                                &s.blend_matrices::<P, K>(np, j, w),
+                                [u, v, t],
+                            ),
+                            None => transform_vector::<S::V, P>(&m, [u, v, t]),
+                        };
+                        [a, b, c, d, e, f]
+                    },
+                );
+            }
+            (In(p), Out(op), None, Some((In(t), Out(ot)))) => {
+                let ([px, py, pz], [tx, ty, tz]) = (p.c, t.c);
+                let ([a, b, c], [d, e, f]) = (op.c, ot.c);
+                lanes::map_skin(
+                    s,
+                    &joints,
+                    &weights,
+                    [px, py, pz, tx, ty, tz],
+                    [a, b, c, d, e, f],
+                    #[inline(always)]
+                    |j, w, [x, y, z, u, v, t]| {
+                        let m = s.blend_matrices::<P, K>(palette, j, w);
+                        let [a, b, c] = transform_point::<S::V, P>(&m, [x, y, z]);
+                        let [d, e, f] = transform_vector::<S::V, P>(&m, [u, v, t]);
+                        [a, b, c, d, e, f]
+                    },
+                );
+            }
+            (In(p), Out(op), Some((In(n), Out(on))), Some((In(t), Out(ot)))) => {
+                let ([px, py, pz], [nx, ny, nz], [tx, ty, tz]) = (p.c, n.c, t.c);
+                let ([a, b, c], [d, e, f], [g, h, k]) = (op.c, on.c, ot.c);
+                lanes::map_skin(
+                    s,
+                    &joints,
+                    &weights,
+                    [px, py, pz, nx, ny, nz, tx, ty, tz],
+                    [a, b, c, d, e, f, g, h, k],
+                    #[inline(always)]
+                    |j, w, [x, y, z, u, v, t, q, r, o]| {
+                        let m = s.blend_matrices::<P, K>(palette, j, w);
+                        let [a, b, c] = transform_point::<S::V, P>(&m, [x, y, z]);
+                        let [d, e, f] = match normal_palette {
+                            Some(np) => transform_vector::<S::V, P>(
+                                &s.blend_matrices::<P, K>(np, j, w),
+                                [u, v, t],
+                            ),
+                            None => transform_vector::<S::V, P>(&m, [u, v, t]),
+                        };
+                        let [g, h, k] = transform_vector::<S::V, P>(&m, [q, r, o]);
+                        [a, b, c, d, e, f, g, h, k]
+                    },
+                );
+            }
+            (positions, mut out_positions, mut normals, mut tangents) => {
+                let n = positions.len();
+                let mut i = 0;
+                while i < n {
+                    let end = if n - i > S::LANES { i + S::LANES } else { n };
+                    let j = chunk_of(&joints, i, end);
+                    let w = chunk_of(&weights, i, end);
+                    let m = s.blend_matrices::<P, K>(palette, &j, &w);
+                    let p = load3(s, &positions, i, end);
+                    store3(s, &mut out_positions, i, end, transform_point::<S::V, P>(&m, p));
+                    if let Some((src, dst)) = &mut normals {
+                        let v = load3(s, src, i, end);
+                        let r = match normal_palette {
+                            Some(np) => transform_vector::<S::V, P>(
+                                &s.blend_matrices::<P, K>(np, &j, &w),
+                                v,
+                            ),
+                            None => transform_vector::<S::V, P>(&m, v),
+                        };
+                        store3(s, dst, i, end, r);
                     }
-                    None => transform_vector::<S::V, P>(&m, v),
-                };
-                store3(s, dst, i, end, r);
+                    if let Some((src, dst)) = &mut tangents {
+                        let v = load3(s, src, i, end);
+                        store3(s, dst, i, end, transform_vector::<S::V, P>(&m, v));
+                    }
+                    i = end;
+                }
             }
-            if let Some((src, dst)) = &mut tangents {
-                let v = load3(s, src, i, end);
-                store3(s, dst, i, end, transform_vector::<S::V, P>(&m, v));
-            }
-            i = end;
         }
     }
 }

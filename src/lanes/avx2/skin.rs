@@ -39,7 +39,9 @@ fn offsets<const SHIFT: i32>(joints: &[u16], last: usize) -> [u32; 8] {
         let i = _mm256_min_epu32(i, _mm256_set1_epi32(last));
         _mm256_storeu_si256(off.as_mut_ptr().cast(), _mm256_slli_epi32::<SHIFT>(i));
     });
-    off
+    // Read back with scalar loads: left to itself the compiler extracts the offsets from the
+    // vector register (two uops each, on the shuffle port).
+    core::hint::black_box(off)
 }
 
 /// [`Simd::blend_matrices`]: each vertex's record blended in two 256-bit registers

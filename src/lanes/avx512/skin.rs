@@ -7,6 +7,7 @@
 use super::{Avx512, F32x16};
 use crate::lanes::{PaletteDualQuat, PaletteMatrix, Precision, Simd};
 use core::arch::x86_64::*;
+use core::mem::MaybeUninit;
 
 // SAFETY (every block in this file): these functions are only reached through an `Avx512`
 // token, which exists only when AVX-512F was detected (AVX2, AVX and SSE are implied by it);
@@ -16,8 +17,6 @@ macro_rules! avx512 {
         unsafe { $e }
     };
 }
-
-const ZERO_WEIGHTS: [f32; 16] = [0.0; 16];
 
 /// [`Simd::blend_matrices`] with each vertex's blend done on whole 16-float records (one
 /// broadcast weight times one record per slot), then the 16 blended records transposed.
@@ -31,56 +30,74 @@ pub(super) fn blend_matrices<P: Precision, const K: usize>(
     let Some(last) = palette.len().checked_sub(1) else {
         return [s.splat(0.0); 12];
     };
+    let mut jr: [&[u16; 16]; K] = [&[0; 16]; K];
+    let mut wr: [&[f32; 16]; K] = [&[0.0; 16]; K];
+    let mut full = true;
+    for ((jr, wr), (j, w)) in jr.iter_mut().zip(wr.iter_mut()).zip(joints.iter().zip(weights)) {
+        match (j.first_chunk::<16>(), w.first_chunk::<16>()) {
+            (Some(j), Some(w)) => (*jr, *wr) = (j, w),
+            _ => full = false,
+        }
+    }
+    if full {
+        return blend_chunk::<P, K>(s, palette, last, &jr, &wr);
+    }
+    // The last, partial chunk: zero-padded copies (lanes without an index read joint 0 with
+    // weight 0), then exactly the same code.
+    let mut sj = [[0u16; 16]; K];
+    let mut sw = [[0.0f32; 16]; K];
+    for ((sj, sw), (j, w)) in sj.iter_mut().zip(sw.iter_mut()).zip(joints.iter().zip(weights)) {
+        sj.iter_mut().zip(j.iter()).for_each(|(d, s)| *d = *s);
+        sw.iter_mut().zip(w.iter()).for_each(|(d, s)| *d = *s);
+    }
+    for ((jr, wr), (sj, sw)) in jr.iter_mut().zip(wr.iter_mut()).zip(sj.iter().zip(&sw)) {
+        (*jr, *wr) = (sj, sw);
+    }
+    blend_chunk::<P, K>(s, palette, last, &jr, &wr)
+}
+
+/// One full chunk of [`blend_matrices`] (`palette` not empty, `last = palette.len() − 1`).
+#[inline(always)]
+fn blend_chunk<P: Precision, const K: usize>(
+    s: Avx512,
+    palette: &[PaletteMatrix],
+    last: usize,
+    joints: &[&[u16; 16]; K],
+    weights: &[&[f32; 16]; K],
+) -> [F32x16; 12] {
     // Indices are u16, so clamping to 65 535 as well changes nothing.
     let last = last.min(usize::from(u16::MAX)) as i32;
-    // Per slot: the byte offsets of the lanes' records, clamped in vector registers; and
-    // the weights, read in place for a full chunk or from a zero-padded copy for the last,
-    // partial one (lanes without an index read joint 0 with weight 0).
-    let mut offsets = [[0u32; 16]; K];
-    let mut staged_w = [[0.0f32; 16]; K];
-    let mut wref: [&[f32; 16]; K] = [&ZERO_WEIGHTS; K];
-    for (((off, sw), wr), (j, w)) in offsets
-        .iter_mut()
-        .zip(staged_w.iter_mut())
-        .zip(wref.iter_mut())
-        .zip(joints.iter().zip(weights))
-    {
-        let mut staged_j = [0u16; 16];
-        let j = match j.first_chunk::<16>() {
-            Some(j) => j,
-            None => {
-                staged_j.iter_mut().zip(j.iter()).for_each(|(d, s)| *d = *s);
-                &staged_j
-            }
-        };
+    // Per slot, the byte offsets `64·min(j, last)` of the lanes' records, computed in vector
+    // registers.
+    let mut offsets = [[MaybeUninit::<u32>::uninit(); 16]; K];
+    for (off, j) in offsets.iter_mut().zip(joints) {
         avx512!({
             // `j` is 16 u16s (32 bytes) for the unaligned load; `off` has room for 16 u32s.
             let i = _mm512_cvtepu16_epi32(_mm256_loadu_si256(j.as_ptr().cast()));
             let i = _mm512_min_epu32(i, _mm512_set1_epi32(last));
             _mm512_storeu_si512(off.as_mut_ptr().cast(), _mm512_slli_epi32::<6>(i));
         });
-        *wr = match w.first_chunk::<16>() {
-            Some(w) => w,
-            None => {
-                sw.iter_mut().zip(w.iter()).for_each(|(d, s)| *d = *s);
-                sw
-            }
-        };
     }
     let base = palette.as_ptr().cast::<u8>();
-    let mut acc = [avx512!(_mm512_setzero_ps()); 16];
+    let mut acc = [MaybeUninit::<__m512>::uninit(); 16];
     for (v, a) in acc.iter_mut().enumerate() {
         let mut sum = s.splat(0.0);
         for k in 0..K {
+            // SAFETY of the read: every lane of `offsets[k]` was written by the store above.
             // The offset is `64·j` with `j <= last < palette.len()`, and a `PaletteMatrix` is
             // 64 bytes on a 64-byte boundary, so the aligned load reads exactly record `j`.
-            let m = F32x16(avx512!(_mm512_load_ps(base.add(offsets[k][v] as usize).cast::<f32>())));
-            let w = s.splat(wref[k][v]);
+            let m = avx512!({
+                let o = offsets[k][v].assume_init();
+                F32x16(_mm512_load_ps(base.add(o as usize).cast::<f32>()))
+            });
+            let w = s.splat(weights[k][v]);
             sum = if k == 0 { w * m } else { P::mul_add(w, m, sum) };
         }
-        *a = sum.0;
+        a.write(sum.0);
     }
-    transpose_16x12(acc)
+    // SAFETY: the loop above wrote all 16 entries; `MaybeUninit<__m512>` has the layout of
+    // `__m512`, so the arrays have the same layout.
+    transpose_16x12(avx512!(core::mem::transmute::<[MaybeUninit<__m512>; 16], [__m512; 16]>(acc)))
 }
 
 /// Rows `a[v]` (vertex `v`, entries `0..16`) to columns: entry `c` of every vertex in lane
@@ -146,6 +163,9 @@ pub(super) fn gather_dual_quats(
         let i = _mm512_min_epu32(i, _mm512_set1_epi32(last));
         _mm512_storeu_si512(off.as_mut_ptr().cast(), _mm512_slli_epi32::<5>(i));
     });
+    // Read the offsets back with scalar loads: left to itself the compiler extracts them
+    // from the vector register (two uops each, on the ports the transpose needs).
+    let off = core::hint::black_box(off);
     avx512!({
         let z = _mm512_setzero_ps();
         let mut r = [z; 8];
