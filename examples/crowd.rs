@@ -217,13 +217,12 @@ fn run_frame(s: &Scene, k: Kernels) -> Frame {
     Frame { blended, models, palette, skinned_lbs, skinned_dqs, seconds }
 }
 
-/// The f64 reference for one character from the blended pose: models, palette, LBS, DQS
-/// positions, and the seconds it took.
-fn reference_character(
-    s: &Scene,
-    f: &Frame,
-    c: usize,
-) -> (Vec<Mat4<f64>>, Vec<Vec3<f64>>, Vec<Vec3<f64>>) {
+/// One character's f64 reference: model matrices, LBS positions, DQS positions.
+type ReferenceCharacter = (Vec<Mat4<f64>>, Vec<Vec3<f64>>, Vec<Vec3<f64>>);
+
+/// The f64 reference for one character from the blended pose: models, LBS and DQS
+/// positions.
+fn reference_character(s: &Scene, f: &Frame, c: usize) -> ReferenceCharacter {
     let n = s.characters;
     let joints = s.skeleton.parents.len();
     let h = Hierarchy::new(&s.skeleton.parents, Roots::Many).expect("hierarchy");

@@ -37,8 +37,8 @@ fn corpus(stream: usize, n: usize) -> Vec<f32> {
         f32::NEG_INFINITY,
         f32::NAN,
         0.999_999_9,
-        3.141_592_7,
-        -1.570_796_4,
+        core::f32::consts::PI,
+        -core::f32::consts::FRAC_PI_2,
         1e4,
     ];
     (0..n)

@@ -841,7 +841,7 @@ fn glam_agrees() {
         let (r, inv, m) = (rotate(k, &q, &v), inverse_rotate(k, &q, &v), to_mat3(k, &q));
         let back = from_mat3(k, &m);
         let [rx, ry, rz] = axis_rotations(k, &angles);
-        for i in 0..n {
+        for (i, a) in angles.iter().enumerate() {
             let [x, y, z, w] = q.row(i).map(f64::from);
             let gq = DQuat::from_xyzw(x, y, z, w);
             let gv = DVec3::from_array(v.row(i).map(f64::from));
@@ -851,7 +851,7 @@ fn glam_agrees() {
             let gb = DQuat::from_mat3(&DMat3::from_cols_array(&m.row(i).map(f64::from)));
             let gb = Quat::new(gb.w, gb.x, gb.y, gb.z);
             assert!(diff_up_to_sign(back.row(i), gb) < 1e-6, "{note}");
-            let a = f64::from(angles[i]);
+            let a = f64::from(*a);
             assert!(diff(&rx.row(i), &DMat3::from_rotation_x(a).to_cols_array()) < 2e-7, "{note}");
             assert!(diff(&ry.row(i), &DMat3::from_rotation_y(a).to_cols_array()) < 2e-7, "{note}");
             assert!(diff(&rz.row(i), &DMat3::from_rotation_z(a).to_cols_array()) < 2e-7, "{note}");

@@ -584,27 +584,27 @@ fn glam_agrees() {
             let ga = DAffine3::from_cols_array(&a.row(i).map(f64::from));
             let want = ga.transform_point3(p).to_array();
             let ref_m = affine64(a.row(i));
-            for c in 0..3 {
+            for (c, want) in want.iter().enumerate() {
                 let sc = row_scale(&ref_m.m, c, [p.x, p.y, p.z, 1.0]);
-                assert!(err(pts.c[c][i], want[c]) <= 1e-6 * sc, "{nk}: point {c}");
+                assert!(err(pts.c[c][i], *want) <= 1e-6 * sc, "{nk}: point {c}");
             }
             let gm = DMat4::from_cols_array(&m4.row(i).map(f64::from));
             let want = gm.project_point3(p).to_array();
             let ref_m = mat4_64(m4.row(i));
             let h = [p.x, p.y, p.z, 1.0];
             let wp = ref_m.mul_array(h)[3];
-            for c in 0..3 {
-                let sc = (row_scale(&ref_m.m, c, h) + want[c].abs() * row_scale(&ref_m.m, 3, h))
-                    / wp.abs();
-                assert!(err(proj.c[c][i], want[c]) <= 1e-6 * sc, "{nk}: projected {c}");
+            for (c, want) in want.iter().enumerate() {
+                let sc =
+                    (row_scale(&ref_m.m, c, h) + want.abs() * row_scale(&ref_m.m, 3, h)) / wp.abs();
+                assert!(err(proj.c[c][i], *want) <= 1e-6 * sc, "{nk}: projected {c}");
             }
             let g3 = DMat3::from_cols_array(&m3.row(i).map(f64::from));
             let q = DVec2::new(f64::from(p2.c[0][i]), f64::from(p2.c[1][i]));
             let want = g3.transform_point2(q).to_array();
             let ref_m = mat3_64(m3.row(i));
-            for c in 0..2 {
+            for (c, want) in want.iter().enumerate() {
                 let sc = row_scale(&ref_m.m, c, [q.x, q.y, 1.0]);
-                assert!(err(pts2.c[c][i], want[c]) <= 1e-6 * sc, "{nk}: 2d point {c}");
+                assert!(err(pts2.c[c][i], *want) <= 1e-6 * sc, "{nk}: 2d point {c}");
             }
         }
     }

@@ -145,7 +145,7 @@ fn random_pose(rng: &mut Rng, n: usize) -> Soa<10> {
     let rows: Vec<[f32; 10]> = (0..n)
         .map(|_| {
             let q = rng.unit_quat();
-            let sign = if rng.next_u64() % 2 == 0 { 1.0 } else { -1.0 };
+            let sign = if rng.next_u64().is_multiple_of(2) { 1.0 } else { -1.0 };
             let t = [0; 3].map(|_| rng.uniform(-10.0, 10.0) as f32);
             let s = [0; 3].map(|_| rng.uniform(0.5, 2.0) as f32);
             let q = q.map(|c| (c * sign) as f32);
@@ -161,7 +161,7 @@ fn random_layer(rng: &mut Rng, n: usize, additive: bool) -> Layer {
         1 => rng.uniform(0.0, 0.05) as f32,
         _ => rng.uniform(0.0, if additive { 1.0 } else { 3.0 }) as f32,
     };
-    let joint_weights = (rng.next_u64() % 2 == 0).then(|| {
+    let joint_weights = rng.next_u64().is_multiple_of(2).then(|| {
         (0..n)
             .map(|_| match rng.next_u64() % 8 {
                 0 => 0.0,
@@ -181,9 +181,9 @@ fn random_layer(rng: &mut Rng, n: usize, additive: bool) -> Layer {
             let q = rng.unit_quat();
             let a: [f64; 4] = core::array::from_fn(|c| if c == 3 { 1.0 } else { 0.0 } + 0.4 * q[c]);
             let norm = a.iter().map(|x| x * x).sum::<f64>().sqrt();
-            let sign = if rng.next_u64() % 2 == 0 { 1.0 } else { -1.0 };
-            for c in 0..4 {
-                pose.c[3 + c][j] = (sign * a[c] / norm) as f32;
+            let sign = if rng.next_u64().is_multiple_of(2) { 1.0 } else { -1.0 };
+            for (c, a) in a.iter().enumerate() {
+                pose.c[3 + c][j] = (sign * a / norm) as f32;
             }
         }
     }
@@ -585,7 +585,7 @@ fn rejects_negative_nan_and_infinite_weights() {
         );
         assert!(
             matches!(
-                try_blend(&[l.clone()], &[bad], &rest, 5, 0.1),
+                try_blend(core::slice::from_ref(&l), &[bad], &rest, 5, 0.1),
                 Err(Error::InvalidArgument { .. })
             ),
             "{w}"
@@ -598,7 +598,10 @@ fn rejects_a_bad_threshold() {
     let (l, rest) = fixture();
     for t in [0.0f32, -1.0, f32::NAN, f32::INFINITY] {
         assert!(
-            matches!(try_blend(&[l.clone()], &[], &rest, 5, t), Err(Error::InvalidArgument { .. })),
+            matches!(
+                try_blend(core::slice::from_ref(&l), &[], &rest, 5, t),
+                Err(Error::InvalidArgument { .. })
+            ),
             "{t}"
         );
     }

@@ -38,7 +38,7 @@ fn parallel_chains(chains: usize, length: usize) -> Vec<u16> {
 fn random_parents(rng: &mut Rng, n: usize) -> Vec<u16> {
     (0..n)
         .map(|j| {
-            if j == 0 || rng.next_u64() % 29 == 0 {
+            if j == 0 || rng.next_u64().is_multiple_of(29) {
                 NO_PARENT
             } else {
                 (rng.next_u64() % j as u64) as u16

@@ -839,9 +839,8 @@ fn evaluate_tracks(rest: &Soa<10>, tracks: &[(usize, RefTrack)], t: f64) -> Vec<
     for (j, tr) in tracks {
         let v = tr.eval(t, LinearRotation::Slerp);
         let first = tr.kind.first_component();
-        for c in 0..tr.kind.components() {
-            pose[*j][first + c] = v[c];
-        }
+        let n = tr.kind.components();
+        pose[*j][first..first + n].copy_from_slice(&v[..n]);
     }
     pose
 }
