@@ -7,6 +7,7 @@
 
 mod blending;
 pub mod clip;
+mod crowd_frame;
 mod hierarchy;
 mod local_to_model;
 mod palette;
@@ -19,6 +20,7 @@ pub use blending::{BlendLayer, BlendingJob};
 pub use clip::{ChannelKeys, ChannelKind, Clip, Interpolation, Interpolations};
 #[cfg(feature = "alloc")]
 pub use clip::{ClipBuf, ClipBuilder, Track};
+pub use crowd_frame::{CrowdFrameJob, CrowdFrameLayer};
 pub use hierarchy::{MAX_JOINTS, NO_PARENT, Skeleton};
 pub use local_to_model::{CrowdLocalToModelJob, LocalToModelJob};
 pub use palette::{PaletteDualQuat, PaletteMatrix, SkinningPaletteJob};
