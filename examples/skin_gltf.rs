@@ -361,7 +361,7 @@ impl Streams<'_> {
 /// One channel sampled at `time` in f64 as glTF 2.0 (Appendix C) specifies: clamped outside
 /// the keys; STEP holds the earlier key; LINEAR lerps, or slerps rotations (shortest path);
 /// CUBICSPLINE is the Hermite spline with tangents scaled by the key interval, rotations
-/// normalised after it. `C` values of `comps` components.
+/// normalised after it. The result holds the path's 3 or 4 components (then a 0).
 fn sample_channel(c: &gltf_skin::Channel, time: f64) -> [f64; 4] {
     let comps = c.path.components();
     let cubic = c.interpolation == gltf_skin::Interpolation::CubicSpline;
@@ -1293,6 +1293,58 @@ mod tests {
         assert!(a.dqs);
         assert_eq!(a.anim.as_deref(), Some("Walk"));
         assert_eq!((a.obj, a.png, a.size), ("o.obj".into(), Some("p.png".into()), 64));
+    }
+
+    #[test]
+    fn step_and_cubic_spline_match_the_reference() {
+        // CesiumMan's LINEAR channels re-labelled STEP, and turned into CUBICSPLINE with
+        // finite-difference tangents (in- and out-tangent differing, to catch a swap).
+        let ch = load("CesiumMan.glb");
+        let mut step = ch.clone();
+        let mut cubic = ch.clone();
+        for c in &mut step.animations[0].channels {
+            c.interpolation = gltf_skin::Interpolation::Step;
+        }
+        for c in &mut cubic.animations[0].channels {
+            let comps = c.path.components();
+            let n = c.times.len();
+            let mut values = Vec::with_capacity(3 * c.values.len());
+            for k in 0..n {
+                let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+                let dt = (c.times[b] - c.times[a]).max(1e-3);
+                for part in 0..3 {
+                    for i in 0..comps {
+                        let v = c.values[k * comps + i];
+                        let slope = (c.values[b * comps + i] - c.values[a * comps + i]) / dt;
+                        values.push(match part {
+                            0 => 0.5 * slope,
+                            1 => v,
+                            _ => 1.5 * slope,
+                        });
+                    }
+                }
+            }
+            c.values = values;
+            c.interpolation = gltf_skin::Interpolation::CubicSpline;
+        }
+        let (start, end) = ch.animations[0].time_range().unwrap();
+        for (name, character) in [("STEP", &step), ("CUBICSPLINE", &cubic)] {
+            for t in [start, 0.3 * start + 0.7 * end, 0.777, end - 0.01] {
+                let s = skin(character, Some(0), t, false, Kernels::new()).unwrap();
+                let rel = relative(&s);
+                assert!(rel <= 2e-6, "{name} t {t}: {rel}");
+                let linear = skin(&ch, Some(0), t, false, Kernels::new()).unwrap();
+                let d = max_deviation(&s.positions, &linear.reference_positions);
+                if t != start {
+                    assert!(d > 1e-4, "{name} t {t}: the same mesh as LINEAR ({d})");
+                }
+            }
+        }
+        // STEP holds the earlier key: just before key 10 it is key 9's pose.
+        let times = &ch.animations[0].channels[0].times;
+        let a = skin(&step, Some(0), times[10] - 1e-4, false, Kernels::new()).unwrap();
+        let b = skin(&ch, Some(0), times[9], false, Kernels::new()).unwrap();
+        assert_eq!(bits(&a.positions), bits(&b.positions));
     }
 
     #[test]
