@@ -104,7 +104,7 @@ pub enum Modes {
 /// One kernel's benchmark group at one batch size: the crate's variants on SoA buffers and
 /// plain loops over AoS values (the reference path, glam, ultraviolet's wide types), all on
 /// the same random rows.
-pub struct Sized<'a, 'c> {
+pub struct AtSize<'a, 'c> {
     g: &'a mut BenchmarkGroup<'c, WallTime>,
     /// The batch size.
     pub n: usize,
@@ -113,7 +113,7 @@ pub struct Sized<'a, 'c> {
     vars: &'a [(String, Kernels)],
 }
 
-impl Sized<'_, '_> {
+impl AtSize<'_, '_> {
     /// Every backend forced and the dispatched handle (and its fast mode where the group
     /// asks for it), each running `f`.
     pub fn kernels(&mut self, f: impl FnMut(Kernels)) {
@@ -162,7 +162,7 @@ pub fn kernel_group(
     name: &str,
     modes: Modes,
     (read, written): (usize, usize),
-    mut body: impl FnMut(&mut Sized<'_, '_>),
+    mut body: impl FnMut(&mut AtSize<'_, '_>),
 ) {
     let mut g = c.benchmark_group(name);
     let vars = match modes {
@@ -176,7 +176,7 @@ pub fn kernel_group(
     let mut rng = Rng(seed);
     for n in SIZES {
         g.throughput(Throughput::Elements(n as u64));
-        body(&mut Sized { g: &mut g, n, rng: &mut rng, vars: &vars });
+        body(&mut AtSize { g: &mut g, n, rng: &mut rng, vars: &vars });
         bench_copy_floor(&mut g, n, read, written);
     }
     g.finish();
@@ -193,7 +193,7 @@ pub fn bench_kernel<I: Input, O: Output>(
     bytes: (usize, usize),
     inputs: impl Fn(&mut Rng, usize) -> Vec<I::Row>,
     kernel: impl Fn(Kernels, I::View<'_>, O::ViewMut<'_>) -> Result<(), Error>,
-    baselines: impl Fn(&mut Sized<'_, '_>, &[I::Row]),
+    baselines: impl Fn(&mut AtSize<'_, '_>, &[I::Row]),
 ) {
     kernel_group(c, name, modes, bytes, |s| {
         let rows = inputs(s.rng, s.n);
