@@ -16,7 +16,7 @@
 //! ```text
 //! cargo bench --bench kernels --no-run                      # build only
 //! cargo bench --bench kernels -- quat_mul/                  # one group, default timings
-//! # the short mode, N = 4096 only, pinned to one core (about 10 minutes for the suite):
+//! # the short mode, N = 4096 only, pinned to one core (roughly 400 benchmarks, 15-25 minutes):
 //! taskset -c 1 cargo bench --bench kernels -- --warm-up-time 0.3 --measurement-time 1 '/4096'
 //! python3 benches/table.py                                  # the markdown table of the results
 //! ```
