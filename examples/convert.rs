@@ -292,8 +292,8 @@ impl Converter {
             c.resize(n, 0.0);
         }
         self.gimbal.resize(n, false);
-        self.to_quat()?;
-        self.from_quat()?;
+        self.decode()?;
+        self.encode()?;
         if matches!(self.opts.to, Rep::Euler(_)) {
             for (&locked, &line) in self.gimbal.iter().zip(&self.lines) {
                 if locked {
@@ -305,7 +305,8 @@ impl Converter {
         Ok(())
     }
 
-    fn to_quat(&mut self) -> Result<(), quatlanes::Error> {
+    /// `from` → quaternion.
+    fn decode(&mut self) -> Result<(), quatlanes::Error> {
         let k = self.k;
         let [a, b, c, d, e, f, g, h, i] = &self.input;
         let [x, y, z, w] = &mut self.quat;
@@ -319,7 +320,8 @@ impl Converter {
         }
     }
 
-    fn from_quat(&mut self) -> Result<(), quatlanes::Error> {
+    /// Quaternion → `to`.
+    fn encode(&mut self) -> Result<(), quatlanes::Error> {
         let k = self.k;
         let [x, y, z, w] = &self.quat;
         let q = Quats::new(x, y, z, w)?;
@@ -349,13 +351,16 @@ impl Converter {
     fn write_rows(&self, out: &mut String) {
         let rep = self.opts.to;
         let cols = if rep == Rep::Quat { &self.quat[..] } else { &self.output[..] };
+        // The columns in CSV field order, each with whether `--degrees` converts it.
+        let fields: Vec<(&[f32], bool)> = (0..rep.width())
+            .map(|k| (&cols[rep.slot(k)][..], self.opts.degrees && rep.is_angle(k)))
+            .collect();
         for r in 0..self.len() {
-            for k in 0..rep.width() {
+            for (k, &(col, degrees)) in fields.iter().enumerate() {
                 if k > 0 {
                     out.push(',');
                 }
-                let v = cols[rep.slot(k)][r];
-                push_f32(out, if self.opts.degrees && rep.is_angle(k) { to_degrees(v) } else { v });
+                push_f32(out, if degrees { to_degrees(col[r]) } else { col[r] });
             }
             out.push('\n');
         }
@@ -487,6 +492,7 @@ mod tests {
     use super::*;
     use quatlanes::reference::{Mat3, rotation_x, rotation_y, rotation_z};
     use quatlanes::{Backend, Frame};
+    use std::f64::consts::FRAC_1_SQRT_2;
 
     /// A small deterministic generator (xorshift64*).
     struct Rng(u64);
@@ -562,10 +568,9 @@ mod tests {
     }
 
     /// Distance between quaternions as rotations: `q` and `−q` are the same.
-    fn quat_dist(a: &[f32], b: &[f32]) -> f64 {
-        let b64: Vec<f64> = b.iter().map(|&v| f64::from(v)).collect();
-        let neg: Vec<f64> = b64.iter().map(|v| -v).collect();
-        max_diff(a, &b64).min(max_diff(a, &neg))
+    fn quat_dist(a: &[f32], b: &[f64]) -> f64 {
+        let neg: Vec<f64> = b.iter().map(|v| -v).collect();
+        max_diff(a, b).min(max_diff(a, &neg))
     }
 
     /// Random unit quaternions plus the awkward ones: identity, its negative, turns by π
@@ -826,7 +831,7 @@ mod tests {
                     assert_eq!(back.len(), qs.len());
                     let mut worst = (0.0, 0);
                     for (i, (q, b)) in qs.iter().zip(&back).enumerate() {
-                        let d = quat_dist(q, b);
+                        let d = quat_dist(b, &q.iter().map(|&v| f64::from(v)).collect::<Vec<_>>());
                         if d > worst.0 {
                             worst = (d, i);
                         }
@@ -885,7 +890,7 @@ mod tests {
     fn scipy_known_values() {
         // from_euler('xyz', [90, 0, 0], degrees=True) is Rx(90°).
         let q = ok_rows(opts("euler:xyz", "quat", true), "90,0,0\n");
-        assert!(quat_dist(&q[0], &[0.70710678, 0.0, 0.0, 0.70710678]) < 1e-6, "{q:?}");
+        assert!(quat_dist(&q[0], &[FRAC_1_SQRT_2, 0.0, 0.0, FRAC_1_SQRT_2]) < 1e-6, "{q:?}");
         let m = ok_rows(opts("euler:xyz", "matrix", true), "90,0,0\n");
         assert!(max_diff(&m[0], &[1.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 1.0, 0.0]) < 1e-6, "{m:?}");
         // from_euler('XYZ', [10, 20, 30], degrees=True).as_matrix() = Rx·Ry·Rz.
@@ -1000,12 +1005,12 @@ mod tests {
     /// The CSV matrix is row-major: Rz(90°) has `-1` in its first row.
     #[test]
     fn matrix_rows_are_rows() {
-        let h = std::f32::consts::FRAC_1_SQRT_2;
+        let (h, h64) = (std::f32::consts::FRAC_1_SQRT_2, FRAC_1_SQRT_2);
         let m = ok_rows(opts("quat", "matrix", false), &format!("0,0,{h},{h}\n"));
         assert!(max_diff(&m[0], &[0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]) < 1e-6, "{m:?}");
         let q = ok_rows(opts("matrix", "quat", false), "0,-1,0,1,0,0,0,0,1\n");
         // +90° about +z, not −90° (which the transposed reading would give).
-        assert!(quat_dist(&q[0], &[0.0, 0.0, h, h]) < 1e-6, "{q:?}");
+        assert!(quat_dist(&q[0], &[0.0, 0.0, h64, h64]) < 1e-6, "{q:?}");
         assert!(q[0][2] * q[0][3] > 0.0);
     }
 
