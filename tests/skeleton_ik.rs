@@ -11,9 +11,11 @@ use common::soa::{Rng, Soa, every_backend_and_mode};
 use proptest::prelude::*;
 use quatlanes::reference::{self, AimIk, Mat4, Quat, TwoBoneIk, Vec3};
 use quatlanes::skeleton::{
-    AimIkJob, AimIkOutput, CrowdAimIkJob, CrowdTwoBoneIkJob, TwoBoneIkJob, TwoBoneIkOutput,
+    AimIkJob, AimIkOutput, CrowdAimIkJob, CrowdLocalToModelJob, CrowdTwoBoneIkJob, LocalToModelJob,
+    Skeleton, TwoBoneIkJob, TwoBoneIkOutput,
 };
-use quatlanes::{Backend, Error, Kernels};
+use quatlanes::{AffineBuf, Affines, Backend, Error, Kernels, TrsBuf};
+use quatlanes_assets::gltf_skin;
 
 type V = Vec3<f64>;
 type Q = Quat<f64>;
@@ -1288,4 +1290,279 @@ fn crowd_aim_validation_errors() {
     check(CrowdAimIkJob { twist_angle: f32::INFINITY, ..aim_base(&c, q) }, "twist_angle");
     check(CrowdAimIkJob { weight: f32::NAN, ..aim_base(&c, q) }, "weight");
     assert!(q.c.iter().flatten().all(|x| x.is_nan()));
+}
+
+// ---------------------------------------------------------------------------------------
+// Real characters: a leg of CesiumMan and of Fox, solved from the crate's own f32
+// local-to-model output, the corrections multiplied into the local rotations (f32), the
+// models recomputed by the crate's local-to-model jobs. The end joint is one joint below
+// the ankle, so a joint between mid and end stays fixed.
+
+fn rest_rows(sk: &gltf_skin::Skeleton) -> Vec<[f32; 10]> {
+    (0..sk.len())
+        .map(|j| {
+            let (t, r, s) = (sk.translations[j], sk.rotations[j], sk.scales[j]);
+            [t[0], t[1], t[2], r[0], r[1], r[2], r[3], s[0], s[1], s[2]]
+        })
+        .collect()
+}
+
+fn local_to_model(parents: &[u16], rows: &[[f32; 10]]) -> Vec<[f32; 12]> {
+    let skel = Skeleton::new(parents).unwrap();
+    let trs = TrsBuf::from_rows(rows);
+    let mut out = AffineBuf::zeros(rows.len());
+    LocalToModelJob::new(&skel, trs.view(), out.view_mut()).run().unwrap();
+    (0..rows.len()).map(|i| out.row(i).unwrap()).collect()
+}
+
+/// `r' = r · c` on the rotation of a TRS row, in f32.
+fn correct(row: &mut [f32; 10], c: [f32; 4]) {
+    let r = Quat::<f32>::from_xyzw([row[3], row[4], row[5], row[6]]);
+    let q = (r * Quat::from_xyzw(c)).to_xyzw();
+    row[3..7].copy_from_slice(&q);
+}
+
+/// The mid joint's bending axis in its own space: perpendicular to both bones, or for a
+/// straight limb to the lower bone.
+fn bend_axis(start: &[f32; 12], mid: &[f32; 12], end: &[f32; 12]) -> V {
+    let inv = reference::affine_inverse(&from_affine(mid));
+    let a = reference::transform_point3(&inv, pos(&from_affine(start)));
+    let b = reference::transform_point3(&inv, pos(&from_affine(end)));
+    if sine(a, b) > 0.05 {
+        return a.cross(b).normalize();
+    }
+    let e = if b.x.abs() <= b.y.abs() && b.x.abs() <= b.z.abs() {
+        V::unit_x()
+    } else if b.y.abs() <= b.z.abs() {
+        V::unit_y()
+    } else {
+        V::unit_z()
+    };
+    b.cross(e).normalize()
+}
+
+/// Random reachable targets for a chain: directions from the start joint, distances
+/// between the folded and the extended reach.
+fn leg_targets(rng: &mut Rng, m: [&[f32; 12]; 3], n: usize) -> Vec<(V, V)> {
+    let p = m.map(|x| pos(&from_affine(x)));
+    let (l1, l2) = ((p[1] - p[0]).length(), (p[2] - p[1]).length());
+    (0..n)
+        .map(|_| {
+            let to = random_unit(rng);
+            let d = rng.uniform((l1 - l2).abs() + 0.05 * (l1 + l2), 0.95 * (l1 + l2));
+            let pole = loop {
+                let q = random_unit(rng);
+                if sine(q, to) > 0.2 {
+                    break q;
+                }
+            };
+            (p[0] + to * d, pole)
+        })
+        .collect()
+}
+
+fn check_leg(bytes: &[u8], names: [&str; 3]) {
+    let ch = gltf_skin::load_glb(bytes).unwrap();
+    let sk = &ch.skeleton;
+    let [s, m, e] = names.map(|n| sk.find(n).unwrap_or_else(|| panic!("no joint {n}")));
+    assert!(sk.parents[e] as usize != m, "{names:?}: the end joint is not the mid's child");
+    let rest = rest_rows(sk);
+    let models = local_to_model(&sk.parents, &rest);
+    let axis = bend_axis(&models[s], &models[m], &models[e]);
+    let p = [s, m, e].map(|j| pos(&from_affine(&models[j])));
+    let c = (p[1] - p[0]).length() + (p[2] - p[1]).length();
+    let mut rng = Rng(41);
+    let mut worst = 0.0f64;
+    for (target, pole) in leg_targets(&mut rng, [&models[s], &models[m], &models[e]], 50) {
+        let job = TwoBoneIkJob {
+            mid_axis: v32(axis),
+            pole_vector: v32(pole),
+            ..TwoBoneIkJob::new(models[s], models[m], models[e], v32(target))
+        };
+        let out = job.run().unwrap();
+        assert!(out.reached, "{names:?}");
+        let mut rows = rest.clone();
+        correct(&mut rows[s], out.start_joint_correction);
+        correct(&mut rows[m], out.mid_joint_correction);
+        let solved = local_to_model(&sk.parents, &rows);
+        let q = [s, m, e].map(|j| pos(&from_affine(&solved[j])));
+        let err = (q[2] - v64(v32(target))).length() / c;
+        worst = worst.max(err);
+        assert!(err < 1e-4, "{names:?}: end misses by {err:e} of the leg");
+        let normal = (target - q[0]).cross(pole).normalize();
+        assert!((q[1] - q[0]).dot(normal).abs() < 1e-4 * c, "{names:?}: knee off the plane");
+    }
+    println!("{names:?}: f32 pipeline end error {worst:.2e} of the leg length");
+}
+
+#[test]
+fn legs_of_real_characters_reach_their_targets() {
+    check_leg(
+        include_bytes!("../assets/data/CesiumMan.glb"),
+        ["leg_joint_L_1", "leg_joint_L_2", "leg_joint_L_5"],
+    );
+    check_leg(
+        include_bytes!("../assets/data/Fox.glb"),
+        ["b_LeftLeg01_015", "b_LeftLeg02_016", "b_LeftFoot02_018"],
+    );
+}
+
+/// Joint `j`'s block of a joint-major crowd array of `characters` characters.
+fn block(a: &AffineBuf, j: usize, characters: usize) -> Affines<'_> {
+    let v = a.view();
+    let c = v.components();
+    let r = j * characters..(j + 1) * characters;
+    let [m00, m10, m20, m01, m11, m21, m02, m12, m22, tx, ty, tz] =
+        core::array::from_fn(|k| &c[k][r.clone()]);
+    Affines::new(m00, m10, m20, m01, m11, m21, m02, m12, m22, tx, ty, tz).unwrap()
+}
+
+#[test]
+fn a_crowd_of_foxes_reaches_its_targets_through_the_crowd_jobs() {
+    let ch = gltf_skin::load_glb(include_bytes!("../assets/data/Fox.glb")).unwrap();
+    let sk = &ch.skeleton;
+    let names = ["b_RightLeg01_019", "b_RightLeg02_020", "b_RightFoot01_021"];
+    let [s, m, e] = names.map(|n| sk.find(n).unwrap());
+    let skel = Skeleton::new(&sk.parents).unwrap();
+    let rest = rest_rows(sk);
+    let characters = 37;
+    let mut rng = Rng(42);
+    // Joint-major local poses: every character at the rest pose, its root turned and moved.
+    let mut rows = vec![[0.0f32; 10]; rest.len() * characters];
+    for (j, r) in rest.iter().enumerate() {
+        for c in 0..characters {
+            let mut row = *r;
+            if sk.parents[j] == quatlanes::skeleton::NO_PARENT {
+                let q = Q::from_axis_angle(random_unit(&mut rng), rng.uniform(-3.0, 3.0));
+                let q = Quat::<f32>::from_xyzw(q.to_xyzw().map(|x| x as f32));
+                correct(&mut row, q.to_xyzw());
+                row[0] += rng.uniform(-50.0, 50.0) as f32;
+            }
+            rows[j * characters + c] = row;
+        }
+    }
+    let crowd_models = |rows: &[[f32; 10]]| {
+        let trs = TrsBuf::from_rows(rows);
+        let mut out = AffineBuf::zeros(rows.len());
+        CrowdLocalToModelJob {
+            skeleton: &skel,
+            characters,
+            locals: trs.view(),
+            models: out.view_mut(),
+        }
+        .run()
+        .unwrap();
+        out
+    };
+    let models = crowd_models(&rows);
+    let row = |j: usize, c: usize| models.row(j * characters + c).unwrap();
+    let axis = bend_axis(&row(s, 0), &row(m, 0), &row(e, 0));
+    let mut targets = Vec::new();
+    let mut poles = Vec::new();
+    for c in 0..characters {
+        let (t, p) = leg_targets(&mut rng, [&row(s, c), &row(m, c), &row(e, c)], 1)[0];
+        targets.push(v32(t));
+        poles.push(v32(p));
+    }
+    let targets = Soa::from_rows(&targets);
+    let poles = Soa::from_rows(&poles);
+    let mut qs = Soa::<4>::nans(characters);
+    let mut qm = Soa::<4>::nans(characters);
+    let mut reached = vec![false; characters];
+    CrowdTwoBoneIkJob {
+        mid_axis: v32(axis),
+        pole_vectors: Some(poles.vec3s()),
+        reached: Some(&mut reached),
+        ..CrowdTwoBoneIkJob::new(
+            block(&models, s, characters),
+            block(&models, m, characters),
+            block(&models, e, characters),
+            targets.vec3s(),
+            qs.quats_mut(),
+            qm.quats_mut(),
+        )
+    }
+    .run()
+    .unwrap();
+    assert!(reached.iter().all(|r| *r));
+    for c in 0..characters {
+        correct(&mut rows[s * characters + c], qs.row(c));
+        correct(&mut rows[m * characters + c], qm.row(c));
+    }
+    let solved = crowd_models(&rows);
+    for c in 0..characters {
+        let start = pos(&from_affine(&solved.row(s * characters + c).unwrap()));
+        let mid = pos(&from_affine(&solved.row(m * characters + c).unwrap()));
+        let end = pos(&from_affine(&solved.row(e * characters + c).unwrap()));
+        let c_len = (mid - start).length() + (end - mid).length();
+        let t = v64(targets.row(c));
+        assert!((end - t).length() < 1e-4 * c_len, "character {c}: {:e}", (end - t).length());
+        // The same bits as the one-chain job on that character's matrices.
+        let single = TwoBoneIkJob {
+            mid_axis: v32(axis),
+            pole_vector: poles.row(c),
+            ..TwoBoneIkJob::new(row(s, c), row(m, c), row(e, c), targets.row(c))
+        }
+        .run()
+        .unwrap();
+        assert_eq!(bits(qs.row(c)), bits(single.start_joint_correction), "character {c}");
+        assert_eq!(bits(qm.row(c)), bits(single.mid_joint_correction), "character {c}");
+    }
+}
+
+/// Throughput of the crowd jobs and of the one-chain job, run on request (best of 30 runs,
+/// the machine being shared): `cargo test --release --test skeleton_ik -- --ignored
+/// --nocapture timing`.
+#[test]
+#[ignore]
+fn timing() {
+    fn best(mut f: impl FnMut()) -> f64 {
+        (0..30)
+            .map(|_| {
+                let t0 = std::time::Instant::now();
+                f();
+                t0.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+    let mut rng = Rng(51);
+    let n = 4096;
+    let c = two_bone_crowd(&mut rng, n);
+    let a = aim_crowd(&mut rng, n);
+    let weights = vec![1.0f32; n];
+    for k in common::soa::every_backend() {
+        let mut qs = Soa::<4>::nans(n);
+        let mut qm = Soa::<4>::nans(n);
+        let mut q = Soa::<4>::nans(n);
+        let two_bone = best(|| {
+            CrowdTwoBoneIkJob {
+                pole_vectors: Some(c.poles.vec3s()),
+                ..two_bone_base(&c, &mut qs, &mut qm)
+            }
+            .run_with(k)
+            .unwrap()
+        }) * 1e9
+            / n as f64;
+        let aim = best(|| {
+            CrowdAimIkJob { weights: Some(&weights), ..aim_base(&a, &mut q) }.run_with(k).unwrap()
+        }) * 1e9
+            / n as f64;
+        println!("{:?}: two-bone {two_bone:.1} ns/chain, aim {aim:.1} ns/joint", k.backend());
+    }
+    let j = c.jobs[0];
+    let mut acc = 0.0f32;
+    let single = best(|| {
+        for _ in 0..1000 {
+            acc += std::hint::black_box(j).run().unwrap().start_joint_correction[3];
+        }
+    }) * 1e9
+        / 1000.0;
+    let aj = a.jobs[0];
+    let single_aim = best(|| {
+        for _ in 0..1000 {
+            acc += std::hint::black_box(aj).run().unwrap().joint_correction[3];
+        }
+    }) * 1e9
+        / 1000.0;
+    println!("TwoBoneIkJob::run {single:.1} ns, AimIkJob::run {single_aim:.1} ns ({acc})");
 }

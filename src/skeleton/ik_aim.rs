@@ -135,10 +135,15 @@ pub struct AimIkOutput {
 /// - A non-finite target, pole vector or matrix entry, a joint matrix with zero or
 ///   overflowing determinant, or a non-finite result gives the identity and
 ///   `reached = false`.
-/// - Error bound against the f64 reference, for poles and up vectors at least 0.05 rad
-///   from the joint-to-target axis: ≤ 2e-5 per component (sign-blind), measured 1.2e-6;
-///   after the correction the aim ray passes within 1e-5 (relative to the target
-///   distance) of the target (measured 5e-7).
+/// - Error bounds against the f64 reference ([`reference::aim_ik`](crate::reference::aim_ik)
+///   on the same f32 inputs), asserted by `tests/skeleton_ik.rs` over 3 000 random joints
+///   (rotations, translations, uniform scales, offsets, up vectors, twists, weights) plus
+///   a proptest, for poles at least 0.05 rad off the joint-to-target axis: after the
+///   correction the aim ray passes the target within 1e-5 of the target's distance
+///   (measured 6.1e-7) and `up` is within 1e-5 (a sine) of the pole's plane (measured
+///   1.1e-6); the correction is within 2e-5 per component, sign-blind (measured 8.1e-7),
+///   where the turned up vector is at least 0.05 rad off the target axis (and, for weights
+///   below 1, the full correction not within 2e-3 rad of a half turn).
 ///
 /// # Errors (from [`validate`](Self::validate))
 /// - [`Error::InvalidArgument`] if `forward` is zero or not finite, or `offset`, `up`,

@@ -9,7 +9,7 @@
 
 use crate::dispatch::Kernel;
 use crate::kernels::algebra::{cross, quat_mul, rotate};
-use crate::lanes::math::{acos, atan2, sin_cos};
+use crate::lanes::math::{atan2, sin_cos};
 use crate::lanes::{Mask, Precision, Simd, Vector};
 use crate::soa::{Affines, QuatsMut, Vec3s, expect_len};
 use crate::{Error, Kernels};
@@ -100,27 +100,19 @@ pub(super) fn nearly_parallel<V: Vector>(a: [V; 3], b: [V; 3], c: [V; 3]) -> V::
     dot(c, c).le(s * dot(a, a) * dot(b, b))
 }
 
-/// `v / |v|`, scaled by its largest component first so that tiny and huge vectors work.
-/// NaN for the zero vector.
-#[inline(always)]
-fn unit<V: Vector>(v: [V; 3]) -> [V; 3] {
-    let m = v[0].abs().max(v[1].abs()).max(v[2].abs());
-    let s = [v[0] / m, v[1] / m, v[2] / m];
-    let l = dot(s, s).sqrt();
-    [s[0] / l, s[1] / l, s[2] / l]
-}
-
 /// The shortest-arc rotation `[x, y, z, w]` taking the direction of `u` onto that of `v`,
 /// in the half-angle form that stays accurate up to opposite vectors: with unit `û`, `v̂`,
 /// `w = |û + v̂|/2 = cos(θ/2)`, `s = |û − v̂|/2 = sin(θ/2)`, axis the part of `û × v̂`
 /// perpendicular to `û`, normalised (for exactly parallel or opposite vectors, a vector
-/// perpendicular to `û`). The identity if either vector is zero.
+/// perpendicular to `û`). The identity if either vector is zero (or so short that its
+/// squared length underflows); NaN if a squared length overflows or is NaN.
 #[inline(always)]
 pub(super) fn from_vectors<V: Vector>(u: [V; 3], v: [V; 3]) -> [V; 4] {
     let z = u[0].splat_like(0.0);
     let one = z.splat_like(1.0);
-    let un = unit(u);
-    let vn = unit(v);
+    let (uu, vv) = (dot(u, u), dot(v, v));
+    let un = scale(u, one / uu.sqrt());
+    let vn = scale(v, one / vv.sqrt());
     let c = cross(un, vn);
     let p = sub(c, scale(un, dot(c, un)));
     let tiny = dot(p, p).le(z.splat_like(1e-30));
@@ -139,9 +131,10 @@ pub(super) fn from_vectors<V: Vector>(u: [V; 3], v: [V; 3]) -> [V; 4] {
     let n = one / (w * w + s * s).sqrt();
     let (w, s) = (w * n, s * n * k);
     let q = [p[0] * s, p[1] * s, p[2] * s, w];
-    let zero_u = u[0].abs().max(u[1].abs()).max(u[2].abs()).eq(z);
-    let zero_v = v[0].abs().max(v[1].abs()).max(v[2].abs()).eq(z);
-    select4(zero_u | zero_v, identity(z), q)
+    let inf = z.splat_like(f32::INFINITY);
+    let nan = z.splat_like(f32::NAN);
+    let q = select4(uu.lt(inf) & vv.lt(inf), q, [nan; 4]);
+    select4(uu.eq(z) | vv.eq(z), identity(z), q)
 }
 
 /// The signed angle about `axis` (of length `len`) that turns `from`'s part perpendicular
@@ -164,11 +157,14 @@ pub(super) fn clamp_weight<V: Vector>(w: V) -> V {
 
 /// `q` flipped to `w ≥ 0`; where `full` is not set, `slerp(1, q, weight)`: the rotation by
 /// `weight` times `q`'s angle about its axis, `(sin(k·α)·v/|v|, cos(k·α))` with
-/// `α = atan2(|v|, w)` the half angle.
+/// `α = atan2(|v|, w)` the half angle. (Skipped when every lane is full: the same values.)
 #[inline(always)]
 pub(super) fn weighted<V: Vector>(q: [V; 4], weight: V, full: V::Mask) -> [V; 4] {
     let z = weight.splat_like(0.0);
     let q = [q[0].flip_sign(q[3]), q[1].flip_sign(q[3]), q[2].flip_sign(q[3]), q[3].abs()];
+    if !(!full).any() {
+        return q;
+    }
     let vl = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2]).sqrt();
     let half = atan2(vl, q[3]);
     let (s, c) = sin_cos(half * weight);
@@ -299,10 +295,18 @@ fn solve<V: Vector>(
     let sum = l1sq + l2sq;
     let cos_wanted = ((sum - dsq) / two_l1_l2).min(one).max(-one);
     let cos_now = ((sum - lesq) / two_l1_l2).min(one).max(-one);
+    // δ = φ_wanted − φ_now by one atan2 of the difference formula (δ may come out 2π
+    // smaller: the same rotation), with sin φ = √((1 − cos φ)(1 + cos φ)) ≥ 0, and φ_now
+    // negative when the chain bends against the mid axis.
     let backwards = dot(cross(start_mid_ms, axis), mid_end_ms).lt(z);
-    let now = acos(cos_now);
-    let now = V::select(backwards, -now, now);
-    let delta = V::select(z.lt(two_l1_l2), acos(cos_wanted) - now, z);
+    let sin_wanted = ((one - cos_wanted) * (one + cos_wanted)).sqrt();
+    let sin_now = ((one - cos_now) * (one + cos_now)).sqrt();
+    let sin_now = V::select(backwards, -sin_now, sin_now);
+    let delta = atan2(
+        sin_wanted * cos_now - cos_wanted * sin_now,
+        cos_wanted * cos_now + sin_wanted * sin_now,
+    );
+    let delta = V::select(z.lt(two_l1_l2), delta, z);
     let (sm, cm) = sin_cos(delta * half);
     let q_mid = [axis[0] * sm, axis[1] * sm, axis[2] * sm, cm];
 
@@ -397,11 +401,26 @@ pub struct TwoBoneIkOutput {
 /// - A non-finite target, pole vector or matrix entry, a start or mid matrix with zero or
 ///   overflowing determinant, or a non-finite result gives the identity corrections and
 ///   `reached = false`: the result is always a finite unit quaternion.
-/// - Error bound against the f64 reference, for chains whose start and wanted mid angles
-///   are at least 0.05 rad from straight and folded and whose pole is at least 0.05 rad
-///   from the target axis: ≤ 2e-5 per correction component (sign-blind), measured 2.2e-6;
-///   after applying the corrections, a reachable target is reached within 1e-5 of the
-///   chain length (measured 1.2e-6).
+/// - Error bounds against the f64 reference
+///   ([`reference::two_bone_ik`](crate::reference::two_bone_ik) on the same f32 inputs),
+///   asserted by `tests/skeleton_ik.rs` over 3 000 random chains (random rotations,
+///   translations, uniform scales, bend directions, targets up to 1.4 chain lengths,
+///   twists, soften and weight) plus a proptest:
+///   - where the end joint lands after the corrections are applied: within 1e-5 of the
+///     chain length `l₁ + l₂` of where the reference puts it, for every chain whose pole is
+///     at least 0.05 rad off the start-to-target axis; a reachable target is reached within
+///     1e-5 of the chain length (measured 8.9e-7; 6.3e-7 on the legs of the glTF
+///     characters through the f32 local-to-model job), with the mid joint within 1e-5 of
+///     the pole's plane (measured 9.5e-7);
+///   - the corrections themselves: ≤ 2e-5 per component, sign-blind (measured 2.9e-6),
+///     where they are well conditioned: the solved interior angle at the mid joint at
+///     least asin 0.05 from straight and folded (or the target 2% of the chain beyond
+///     reach, without softening), the solved start-to-end distance at least 0.1 of the
+///     chain, and for weights below 1 the full correction not within 2e-3 rad of a half
+///     turn. Outside those the corrections are ill conditioned in any precision (the mid
+///     joint's position near full extension depends on the target distance like a square
+///     root), but the end joint still lands on the target as above.
+/// - The fast mode computes the same bits (nothing here uses FMA or estimates).
 ///
 /// # Errors (from [`validate`](Self::validate))
 /// - [`Error::InvalidArgument`] if `mid_axis` is zero or not finite, or `soften`,
