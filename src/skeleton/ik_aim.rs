@@ -133,7 +133,8 @@ pub struct AimIkOutput {
 ///   the plane rotation (only the twist is applied).
 /// - `weight` is clamped to `[0, 1]`; weight 0 gives the identity.
 /// - A non-finite target, pole vector or matrix entry, a joint matrix with zero or
-///   overflowing determinant, or a non-finite result gives the identity and
+///   overflowing determinant, a squared length that overflows `f32` (coordinates beyond
+///   about 1e19 in the joint's space), or a non-finite result gives the identity and
 ///   `reached = false`.
 /// - Error bounds against the f64 reference ([`reference::aim_ik`](crate::reference::aim_ik)
 ///   on the same f32 inputs), asserted by `tests/skeleton_ik.rs` over 3 000 random joints

@@ -399,8 +399,9 @@ pub struct TwoBoneIkOutput {
 ///   start-to-target axis skips the plane rotation (only the twist is applied) — the
 ///   chain's plane is then whatever the shortest arc leaves, as ozz warns.
 /// - A non-finite target, pole vector or matrix entry, a start or mid matrix with zero or
-///   overflowing determinant, or a non-finite result gives the identity corrections and
-///   `reached = false`: the result is always a finite unit quaternion.
+///   overflowing determinant, a squared length that overflows `f32` (coordinates beyond
+///   about 1e19 in a joint's space), or a non-finite result gives the identity corrections
+///   and `reached = false`: the result is always a finite unit quaternion.
 /// - Error bounds against the f64 reference
 ///   ([`reference::two_bone_ik`](crate::reference::two_bone_ik) on the same f32 inputs),
 ///   asserted by `tests/skeleton_ik.rs` over 3 000 random chains (random rotations,
