@@ -445,8 +445,8 @@ fn dqs<M: Measurement>(c: &mut Criterion<M>) {
                 for k in 0..4 {
                     let (qr, qd) = pal[usize::from(j[k])];
                     let wk = if pivot.dot(qr) < 0.0 { -w[k] } else { w[k] };
-                    r = r + qr * wk;
-                    d = d + qd * wk;
+                    r += qr * wk;
+                    d += qd * wk;
                 }
                 let inv = 1.0 / r.length();
                 let (r, d) = (r * inv, d * inv);

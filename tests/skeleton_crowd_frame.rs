@@ -47,7 +47,7 @@ const DEFAULT: Opts = Opts { wrap: Wrap::Loop, rotation: LinearRotation::Slerp, 
 fn random_parents(rng: &mut Rng, n: usize) -> Vec<u16> {
     (0..n)
         .map(|j| {
-            if j == 0 || rng.next_u64() % 9 == 0 {
+            if j == 0 || rng.next_u64().is_multiple_of(9) {
                 NO_PARENT
             } else {
                 (rng.next_u64() % j as u64) as u16
@@ -125,7 +125,13 @@ fn random_case(seed: u64, joints: usize, characters: usize, layers: usize) -> Ca
     let weights = (0..layers)
         .map(|_| {
             (0..characters)
-                .map(|_| if rng.next_u64() % 5 == 0 { 0.0 } else { rng.uniform(-0.3, 1.2) as f32 })
+                .map(|_| {
+                    if rng.next_u64().is_multiple_of(5) {
+                        0.0
+                    } else {
+                        rng.uniform(-0.3, 1.2) as f32
+                    }
+                })
                 .collect()
         })
         .collect();

@@ -153,7 +153,10 @@ impl<'a> CrowdFrameJob<'a> {
     /// A chunk of about 4 096 joints: `4096 / joints` characters rounded down to a multiple of
     /// 16 (the widest lane count), at least 16.
     pub const fn default_chunk(joints: usize) -> usize {
-        let c = if joints == 0 { 4096 } else { 4096 / joints };
+        let c = match 4096usize.checked_div(joints) {
+            Some(c) => c,
+            None => 4096,
+        };
         let c = c / 16 * 16;
         if c < 16 { 16 } else { c }
     }
