@@ -711,7 +711,10 @@ fn a_lane_does_not_depend_on_its_neighbours() {
 // ---------------------------------------------------------------------------------------
 // Accuracy over 10⁶ inputs
 
-const N: usize = 1_000_000;
+/// Inputs per accuracy test: 10⁶ (fewer under emulation: `common::samples`).
+fn n() -> usize {
+    common::samples(1_000_000)
+}
 
 /// Random unit axes times a length in 10^[−3, 3] (the kernel normalises them).
 fn random_axes(n: usize, rng: &mut Rng) -> Soa<3> {
@@ -730,9 +733,9 @@ fn random_axes(n: usize, rng: &mut Rng) -> Soa<3> {
 fn accuracy_axis_angle_to_quat() {
     let mut rng = Rng(31);
     for (range, seed) in [(4.0 * PI, 32), (2e5, 33)] {
-        let axis = random_axes(N, &mut rng);
+        let axis = random_axes(n(), &mut rng);
         let mut a = Rng(seed);
-        let angle: Vec<f32> = (0..N).map(|_| a.uniform(-range, range) as f32).collect();
+        let angle: Vec<f32> = (0..n()).map(|_| a.uniform(-range, range) as f32).collect();
         for k in every_backend_and_mode() {
             let e = to_quat_error(k, &axis, &angle);
             eprintln!(
@@ -749,7 +752,7 @@ fn accuracy_axis_angle_to_quat() {
 #[test]
 fn accuracy_quat_to_axis_angle() {
     let mut rng = Rng(41);
-    let q = Soa::from_rows(&(0..N).map(|_| f32s(rng.unit_quat())).collect::<Vec<_>>());
+    let q = Soa::from_rows(&(0..n()).map(|_| f32s(rng.unit_quat())).collect::<Vec<_>>());
     for k in every_backend_and_mode() {
         let (ea, et) = to_axis_angle_errors(k, &q);
         eprintln!(
@@ -796,8 +799,8 @@ fn rotvec_to_quat_errors(k: Kernels, v: &Soa<3>) -> Vec<(f64, f64)> {
 #[test]
 fn accuracy_rotvec_to_quat() {
     let mut rng = Rng(51);
-    let v = random_rotvecs(N, &mut rng, 4.0 * PI, 8);
-    let big = random_rotvecs(N, &mut rng, 2e5, 0);
+    let v = random_rotvecs(n(), &mut rng, 4.0 * PI, 8);
+    let big = random_rotvecs(n(), &mut rng, 2e5, 0);
     for k in every_backend_and_mode() {
         let errs = rotvec_to_quat_errors(k, &v);
         let within =
@@ -822,7 +825,7 @@ fn accuracy_rotvec_to_quat() {
 fn accuracy_quat_to_rotvec() {
     let mut rng = Rng(61);
     let q = Soa::from_rows(
-        &(0..N)
+        &(0..n())
             .map(|i| {
                 // Every fourth one near π (|w| < 1e-3), every eighth near 0.
                 let mut q = rng.unit_quat();

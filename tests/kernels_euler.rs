@@ -681,7 +681,7 @@ fn backends_are_bit_identical_for_every_length() {
 #[test]
 fn accuracy_over_a_million_inputs() {
     // 24 conventions × 42 000 inputs per kernel, every backend, both modes.
-    const PER_ORDER: usize = 42_000;
+    let per_order = common::samples(24 * 42_000) / 24;
     let mut rng = Rng(23);
     let kernels = every_backend_and_mode();
     let mut forward = vec![(0.0f64, 0.0f64); kernels.len()];
@@ -689,11 +689,11 @@ fn accuracy_over_a_million_inputs() {
     let mut quat_stats = vec![Stats::default(); kernels.len()];
     let mut mat_stats = vec![Stats::default(); kernels.len()];
     for order in EulerOrder::ALL {
-        let angles = random_angles(&mut rng, PER_ORDER, 8.0 * PI);
-        let big = random_angles(&mut rng, PER_ORDER / 20, 1e4);
+        let angles = random_angles(&mut rng, per_order, 8.0 * PI);
+        let big = random_angles(&mut rng, per_order / 20, 1e4);
         // One input in ten near gimbal lock.
-        let q = random_quats(&mut rng, order, PER_ORDER, 0.1);
-        let m = random_mats(&mut rng, order, PER_ORDER, 0.1);
+        let q = random_quats(&mut rng, order, per_order, 0.1);
+        let m = random_mats(&mut rng, order, per_order, 0.1);
         let (fa, fb) = (forward_oracle(order, &angles), forward_oracle(order, &big));
         let (oq, om) = (quat_oracle(order, &q), mat_oracle(order, &m));
         for (i, &k) in kernels.iter().enumerate() {

@@ -168,7 +168,7 @@ fn label(k: Kernels) -> String {
 #[test]
 fn accuracy_over_a_million_inputs() {
     let mut rng = Rng(0x51e5);
-    let x = random_inputs(&mut rng, 1 << 20, 0.0, 1.0);
+    let x = random_inputs(&mut rng, common::samples(1 << 20), 0.0, 1.0);
     for op in OPS {
         let want = references(op, &x);
         for k in every_backend_and_mode() {

@@ -83,7 +83,7 @@ fn concrete_products() {
 fn accuracy_over_a_million_inputs() {
     const BOUND_UNIT: f64 = 1e-6;
     let mut rng = Rng(7);
-    let n = 1 << 20;
+    let n = common::samples(1 << 20);
     let a = random_quats(&mut rng, n, true);
     let b = random_quats(&mut rng, n, true);
     for k in every_backend_and_mode() {

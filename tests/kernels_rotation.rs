@@ -240,15 +240,18 @@ fn orthonormalize_error(k: Kernels, m: &Soa<9>) -> f64 {
 // ---------------------------------------------------------------------------------------
 // Accuracy over 10⁶ inputs, both modes, every backend.
 
-const N: usize = 1 << 20;
+/// Inputs per accuracy test: 2²⁰ (fewer under emulation: `common::samples`).
+fn n() -> usize {
+    common::samples(1 << 20)
+}
 
 #[test]
 fn rotate_accuracy_over_a_million_inputs() {
     // Unit quaternions, vectors in [−1, 1]³ (|v| ≤ √3); the bound is relative to
     // max(1, |v|).
     let mut rng = Rng(101);
-    let q = random_quats(&mut rng, N, (1.0, 1.0));
-    let v = random_vecs(&mut rng, N, 1.0);
+    let q = random_quats(&mut rng, n(), (1.0, 1.0));
+    let v = random_vecs(&mut rng, n(), 1.0);
     for k in every_backend_and_mode() {
         let e = rotate_errors(k, &q, &v, true);
         eprintln!("{}: rotate {:.2e} inverse rotate {:.2e}", all_modes_note(k), e[0], e[1]);
@@ -256,8 +259,8 @@ fn rotate_accuracy_over_a_million_inputs() {
     }
     // Non-unit quaternions give the matrix's product: the same bound relative to
     // max(1, |q|²).
-    let q = random_quats(&mut rng, N / 8, (0.1, 10.0));
-    let v = random_vecs(&mut rng, N / 8, 100.0);
+    let q = random_quats(&mut rng, n() / 8, (0.1, 10.0));
+    let v = random_vecs(&mut rng, n() / 8, 100.0);
     for k in every_backend_and_mode() {
         let e = rotate_errors(k, &q, &v, false);
         assert!(e[0] <= 1e-6 && e[1] <= 1e-6, "{}: non-unit {e:?}", all_modes_note(k));
@@ -267,7 +270,7 @@ fn rotate_accuracy_over_a_million_inputs() {
 #[test]
 fn quat_to_matrix_accuracy_over_a_million_inputs() {
     let mut rng = Rng(102);
-    let q = random_quats(&mut rng, N, (1.0, 1.0));
+    let q = random_quats(&mut rng, n(), (1.0, 1.0));
     for k in every_backend_and_mode() {
         let e = to_matrix_errors(k, &q);
         eprintln!("{}: quat_to_mat3 {:.2e} quat_to_affine {:.2e}", all_modes_note(k), e[0], e[1]);
@@ -278,7 +281,7 @@ fn quat_to_matrix_accuracy_over_a_million_inputs() {
 #[test]
 fn mat3_to_quat_accuracy_over_a_million_inputs() {
     let mut rng = Rng(103);
-    let qs = quats_with_near_pi(&mut rng, N);
+    let qs = quats_with_near_pi(&mut rng, n());
     let m = rotation_matrices(&qs);
     for k in every_backend_and_mode() {
         let e = from_matrix_errors(k, &m);
@@ -306,8 +309,8 @@ fn mat3_to_quat_accuracy_over_a_million_inputs() {
 fn axis_rotation_accuracy_over_a_million_inputs() {
     let mut rng = Rng(104);
     let pi = core::f64::consts::PI;
-    let near: Vec<f32> = (0..N).map(|_| rng.uniform(-8.0 * pi, 8.0 * pi) as f32).collect();
-    let far: Vec<f32> = (0..N / 8).map(|_| rng.uniform(-1e4, 1e4) as f32).collect();
+    let near: Vec<f32> = (0..n()).map(|_| rng.uniform(-8.0 * pi, 8.0 * pi) as f32).collect();
+    let far: Vec<f32> = (0..n() / 8).map(|_| rng.uniform(-1e4, 1e4) as f32).collect();
     for k in every_backend_and_mode() {
         let e = axis_rotation_error(k, &near);
         let f = axis_rotation_error(k, &far);
@@ -328,7 +331,7 @@ fn axis_rotation_accuracy_over_a_million_inputs() {
 fn orthonormalize_accuracy_over_a_million_inputs() {
     // Rotations with every entry moved by up to 0.1.
     let mut rng = Rng(105);
-    let m = perturbed_rotations(&mut rng, N, 0.1);
+    let m = perturbed_rotations(&mut rng, n(), 0.1);
     for k in every_backend_and_mode() {
         let e = orthonormalize_error(k, &m);
         eprintln!("{}: orthonormalize {e:.2e}", all_modes_note(k));

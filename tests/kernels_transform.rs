@@ -205,15 +205,18 @@ fn errors_2d(k: Kernels, m: &Soa<9>, p: &Soa<2>) -> [f64; 2] {
 // ---------------------------------------------------------------------------------------
 // Accuracy over 10⁶ inputs, both modes, every backend.
 
-const N: usize = 1 << 20;
+/// Inputs per accuracy test: 2²⁰ (fewer under emulation: `common::samples`).
+fn n() -> usize {
+    common::samples(1 << 20)
+}
 
 #[test]
 fn trs_accuracy_over_a_million_inputs() {
     // Translations and scales in [−10, 10] (negative scales included), unit rotations.
     let mut rng = Rng(201);
-    let t = uniform_rows::<3>(&mut rng, N, 10.0);
-    let r = unit_quats(&mut rng, N);
-    let s = uniform_rows::<3>(&mut rng, N, 10.0);
+    let t = uniform_rows::<3>(&mut rng, n(), 10.0);
+    let r = unit_quats(&mut rng, n());
+    let s = uniform_rows::<3>(&mut rng, n(), 10.0);
     for k in every_backend_and_mode() {
         let e = trs_error(k, &t, &r, &s);
         eprintln!("{}: trs_to_affine {e:.2e} (relative to the column's scale)", note(k));
@@ -224,8 +227,8 @@ fn trs_accuracy_over_a_million_inputs() {
 #[test]
 fn affine_transform_accuracy_over_a_million_inputs() {
     let mut rng = Rng(202);
-    let m = uniform_rows::<12>(&mut rng, N, 10.0);
-    let p = uniform_rows::<3>(&mut rng, N, 10.0);
+    let m = uniform_rows::<12>(&mut rng, n(), 10.0);
+    let p = uniform_rows::<3>(&mut rng, n(), 10.0);
     for k in every_backend_and_mode() {
         let e = affine_errors(k, &m, &p);
         eprintln!("{}: transform_points {:.2e} transform_directions {:.2e}", note(k), e[0], e[1]);
@@ -236,8 +239,8 @@ fn affine_transform_accuracy_over_a_million_inputs() {
 #[test]
 fn mat4_transform_accuracy_over_a_million_inputs() {
     let mut rng = Rng(203);
-    let m = mat4s(&mut rng, N);
-    let p = uniform_rows::<3>(&mut rng, N, 10.0);
+    let m = mat4s(&mut rng, n());
+    let p = uniform_rows::<3>(&mut rng, n(), 10.0);
     for k in every_backend_and_mode() {
         let e = mat4_errors(k, &m, &p);
         eprintln!(
@@ -254,8 +257,8 @@ fn mat4_transform_accuracy_over_a_million_inputs() {
 fn transform_2d_accuracy_over_a_million_inputs() {
     // Full random 3×3 matrices: the bottom row is ignored, as the reference does.
     let mut rng = Rng(204);
-    let m = uniform_rows::<9>(&mut rng, N, 10.0);
-    let p = uniform_rows::<2>(&mut rng, N, 10.0);
+    let m = uniform_rows::<9>(&mut rng, n(), 10.0);
+    let p = uniform_rows::<2>(&mut rng, n(), 10.0);
     for k in every_backend_and_mode() {
         let e = errors_2d(k, &m, &p);
         eprintln!(

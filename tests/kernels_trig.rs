@@ -417,20 +417,23 @@ fn element_results_do_not_depend_on_position() {
 // ---------------------------------------------------------------------------------------
 // Accuracy over ≥ 10⁶ inputs
 
-const N: usize = 1_000_000;
+/// Inputs per accuracy test: 10⁶ (fewer under emulation: `common::samples`).
+fn n() -> usize {
+    common::samples(1_000_000)
+}
 
 #[test]
 fn accuracy_sin_cos() {
     for (lo, hi, bound, seed) in
         [(-8.0 * PI, 8.0 * PI, SIN_COS_BOUND, 21), (-1e5, 1e5, SIN_COS_BOUND_1E5, 22)]
     {
-        let x = uniform_f32(N, lo, hi, seed);
+        let x = uniform_f32(n(), lo, hi, seed);
         let want: Vec<(f64, f64)> =
             x.iter().map(|&v| (f64::from(v).sin(), f64::from(v).cos())).collect();
         for k in every_backend_and_mode() {
             let (s, c) = run_sin_cos(k, &x);
             let mut e = 0.0f64;
-            for i in 0..N {
+            for i in 0..n() {
                 e = max_err(e, s[i], want[i].0);
                 e = max_err(e, c[i], want[i].1);
             }
@@ -446,7 +449,7 @@ fn accuracy_sin_cos() {
 
 #[test]
 fn accuracy_atan2() {
-    let (y, x) = atan2_inputs(N, 23);
+    let (y, x) = atan2_inputs(n(), 23);
     let want: Vec<f64> =
         y.iter().zip(&x).map(|(&y, &x)| f64::from(y).atan2(f64::from(x))).collect();
     for k in every_backend_and_mode() {
@@ -463,7 +466,7 @@ fn accuracy_atan2() {
 
 #[test]
 fn accuracy_asin_acos() {
-    let x = unit_interval(N, 24);
+    let x = unit_interval(n(), 24);
     let ws: Vec<f64> = x.iter().map(|&v| f64::from(v).asin()).collect();
     let wc: Vec<f64> = x.iter().map(|&v| f64::from(v).acos()).collect();
     for k in every_backend_and_mode() {

@@ -233,7 +233,7 @@ fn accuracy_over_a_million_joints() {
     let kernels = every_backend_and_mode();
     let mut worst = vec![(0.0f64, 0.0f64); kernels.len()];
     for _ in 0..10 {
-        let n = 100_000;
+        let n = common::samples(1_000_000) / 10;
         let mut a = random_layer(&mut rng, n, false);
         let mut b = random_layer(&mut rng, n, false);
         (a.weight, b.weight) = (0.7, 0.3);

@@ -644,7 +644,9 @@ fn accuracy_over_a_million_samples() {
     for (name, choice) in cases {
         let d = random_data(&mut rng, 1000, 9, choice);
         let (first, last) = (f64::from(d.times[0]), f64::from(*d.times.last().unwrap()));
-        let times: Vec<f32> = (0..1000).map(|_| rng.uniform(first, last) as f32).collect();
+        let times: Vec<f32> = (0..common::samples(1_000_000) / 1000)
+            .map(|_| rng.uniform(first, last) as f32)
+            .collect();
         let rots: &[LinearRotation] =
             if name == "cubic" { &[LinearRotation::Slerp] } else { &ROTATIONS };
         for &rot in rots {

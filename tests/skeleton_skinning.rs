@@ -457,7 +457,7 @@ proptest! {
 #[test]
 fn accuracy_over_a_million_vertices() {
     let mut rng = Rng(7);
-    let n = 1_000_000;
+    let n = common::samples(1_000_000);
     let mesh = Mesh::random(&mut rng, n, 64);
     let w = mesh.weights::<4>();
     let rigid = rigid_palette(&mut rng, 64);

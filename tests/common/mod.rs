@@ -39,5 +39,17 @@ pub fn quat_distance(a: Quat<f64>, b: Quat<f64>) -> f64 {
     a.max_abs_diff(b).min(a.max_abs_diff(-b))
 }
 
+/// How many random inputs an accuracy test whose full size is `full` draws: `full`, unless the
+/// environment variable `QUATLANES_SAMPLES` is a smaller whole number, then that many. Only
+/// for emulated targets (`.ci/cross` sets it under qemu and Node.js's WASI, where the 10⁶-input
+/// loops would take many minutes); native runs, and the README's measured maxima, use the
+/// full size.
+pub fn samples(full: usize) -> usize {
+    std::env::var("QUATLANES_SAMPLES")
+        .ok()
+        .and_then(|s| s.trim().parse::<usize>().ok())
+        .map_or(full, |cap| full.min(cap.max(1)))
+}
+
 pub mod catalogue;
 pub mod soa;
