@@ -620,7 +620,7 @@ fn crowd_frame<M: Measurement>(c: &mut Criterion<M>) {
     for (label, k) in handles(true) {
         run(&mut g, &label, k, default, LinearRotation::Slerp);
     }
-    for chunk in [16, 32, 128, 1000] {
+    for chunk in [16, 64, 128, 1000] {
         let label = format!("dispatched-chunk{chunk}");
         run(&mut g, &label, Kernels::new(), chunk, LinearRotation::Slerp);
     }
@@ -697,11 +697,11 @@ fn crowd_frame<M: Measurement>(c: &mut Criterion<M>) {
     g.finish();
 }
 
-/// The stages of one chunk of the crowd frame (64 characters × 64 joints, cache-resident),
-/// each on its own, to show where the frame's time goes.
+/// The stages of one chunk of the crowd frame (32 characters × 64 joints, the default chunk,
+/// cache-resident), each on its own, to show where the frame's time goes.
 fn crowd_frame_stages<M: Measurement>(c: &mut Criterion<M>) {
     let mut g = group(c, "crowd_frame_stages");
-    let (n, joints) = (64usize, 64usize);
+    let (n, joints) = (32usize, 64usize);
     let len = n * joints;
     let cr = crowd(n, joints);
     let sk = Skeleton::new(&cr.sk_parents).unwrap();
@@ -716,7 +716,7 @@ fn crowd_frame_stages<M: Measurement>(c: &mut Criterion<M>) {
     let mut models = AffineBuf::zeros(len);
     let mut palette = vec![PaletteMatrix::IDENTITY; len];
     g.throughput(Throughput::Elements(len as u64));
-    let id = "64x64";
+    let id = "32x64";
     for (label, k) in handles(true).into_iter().filter(|(l, _)| l.starts_with("dispatched")) {
         g.bench_function(BenchmarkId::new(format!("sample2-{label}"), id), |b| {
             b.iter(|| {
@@ -743,6 +743,20 @@ fn crowd_frame_stages<M: Measurement>(c: &mut Criterion<M>) {
                 })
             });
         }
+        // The same samples one character at a time (SIMD over joints, character-major
+        // output): the crowd job's cost beyond this is its transposition to joint-major.
+        let mut per_char: Vec<TrsBuf> = (0..2 * n).map(|_| TrsBuf::zeros(joints)).collect();
+        g.bench_function(BenchmarkId::new(format!("sample2-per-character-{label}"), id), |b| {
+            b.iter(|| {
+                for (i, out) in per_char.iter_mut().enumerate() {
+                    let (l, ch) = (i % 2, i / 2);
+                    let mut job =
+                        SamplingJob::new(cr.clips[l].view(), cr.times[l][ch], out.view_mut());
+                    job.wrap = Wrap::Loop;
+                    job.run_with(black_box(k)).unwrap();
+                }
+            })
+        });
         g.bench_function(BenchmarkId::new(format!("blend-{label}"), id), |b| {
             b.iter(|| {
                 let layers = [

@@ -816,8 +816,9 @@ fn scratch_len_and_default_chunk() {
     // One layer still needs room for the 12 model components.
     assert_eq!(CrowdFrameJob::scratch_len(16, 1, 1), (12 + 20 + 1) * 16 + 15);
     assert_eq!(CrowdFrameJob::scratch_len(usize::MAX, 2, 2), usize::MAX);
-    assert_eq!(CrowdFrameJob::default_chunk(64), 64);
-    assert_eq!(CrowdFrameJob::default_chunk(100), 32);
-    assert_eq!(CrowdFrameJob::default_chunk(1000), 16);
-    assert_eq!(CrowdFrameJob::default_chunk(0), 4096);
+    assert_eq!(CrowdFrameJob::default_chunk(64), 32);
+    assert_eq!(CrowdFrameJob::default_chunk(60), 32);
+    assert_eq!(CrowdFrameJob::default_chunk(100), 16);
+    assert_eq!(CrowdFrameJob::default_chunk(5000), 16);
+    assert_eq!(CrowdFrameJob::default_chunk(0), 2048);
 }

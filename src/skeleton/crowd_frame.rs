@@ -57,10 +57,11 @@ pub struct CrowdFrameLayer<'a> {
 /// # Scratch
 /// [`scratch`](Self::scratch) holds one chunk's intermediates: it needs at least
 /// [`scratch_len`](Self::scratch_len)`(joints, layers, chunk)` floats, `(max(10·L, 12) + 20 +
-/// L)` components of `joints · chunk` floats each for `L` layers (`L = 2`, 64 joints, 64
-/// characters: 688 KiB), plus alignment slack. Its contents on entry do not matter and are
-/// unspecified afterwards. [`default_chunk`](Self::default_chunk) picks a chunk of about 4 096
-/// joints (for two layers, under 1 MiB of intermediates).
+/// L)` components of `joints · chunk` floats each for `L` layers (`L = 2`, 64 joints, 32
+/// characters: 344 KiB), plus alignment slack. Its contents on entry do not matter and are
+/// unspecified afterwards. [`default_chunk`](Self::default_chunk) picks a chunk of about 2 048
+/// joints (for two layers, about 350 KiB of intermediates: within L2 on current x86 and ARM
+/// cores).
 ///
 /// # Errors (from [`validate`](Self::validate), checked in this order, before anything is
 /// written)
@@ -150,12 +151,14 @@ impl<'a> CrowdFrameJob<'a> {
         }
     }
 
-    /// A chunk of about 4 096 joints: `4096 / joints` characters rounded down to a multiple of
-    /// 16 (the widest lane count), at least 16.
+    /// A chunk of about 2 048 joints: `2048 / joints` characters rounded down to a multiple of
+    /// 16 (the widest lane count), at least 16. (Measured for 1 000 × 64 joints with AVX-512:
+    /// chunks of 16 or 32 characters beat 64 by about 10%, 128 by 25%, and the whole crowd in
+    /// one chunk by 40%.)
     pub const fn default_chunk(joints: usize) -> usize {
-        let c = match 4096usize.checked_div(joints) {
+        let c = match 2048usize.checked_div(joints) {
             Some(c) => c,
-            None => 4096,
+            None => 2048,
         };
         let c = c / 16 * 16;
         if c < 16 { 16 } else { c }
