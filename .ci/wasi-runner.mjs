@@ -6,10 +6,12 @@
 //
 // The guest gets the harness arguments unchanged and the host environment (so RUST_BACKTRACE,
 // RUST_TEST_THREADS, RUST_TEST_NOCAPTURE, PROPTEST_* and QUATLANES_* reach it). The current
-// directory (cargo runs tests from the package root) is preopened and is `/` in the guest:
-// relative paths and proptest's absolutised `/tests/…` paths land in the package, nothing
-// outside it is visible. The exit code is the guest's: 0 on success, 101 when libtest reports
-// a failure. A trap (a panic: wasm has panic=abort; an out-of-bounds access) is reported on
+// directory (cargo runs tests from the package root) is preopened twice: as `/`, so relative
+// paths and proptest's absolutised `/tests/…` paths land in the package, and under its own
+// absolute host path, so paths built from `env!("CARGO_MANIFEST_DIR")` resolve too. Nothing
+// outside the package is visible. (wasm32-wasip1's std has no temp_dir() and no
+// process::id(): both panic, so tests that write temporary files cannot run here; .ci/cross
+// skips them.) The exit code is the guest's: 0 on success, 101 when libtest reports a failure. A trap (a panic: wasm has panic=abort; an out-of-bounds access) is reported on
 // stderr and exits with 134, like a native abort.
 import { readFile } from 'node:fs/promises';
 import { basename } from 'node:path';
@@ -38,7 +40,7 @@ const wasi = new WASI({
   version: 'preview1',
   args: [basename(wasmPath), ...guestArgs],
   env: process.env,
-  preopens: { '/': process.cwd() },
+  preopens: { '/': process.cwd(), [process.cwd()]: process.cwd() },
   returnOnExit: true,
 });
 
