@@ -459,7 +459,8 @@ fn affine(m: [f32; 12]) -> Mat4<f64> {
 
 /// The largest differences from the f64 reference, each relative to `max(1, the largest
 /// magnitude of what is compared)`: models, LBS positions, DQS positions; and the seconds
-/// the reference took per character for (local-to-model + palette, LBS, DQS).
+/// the reference took for one character (local-to-model + palette, LBS, DQS: the fastest
+/// character, so that a moment without the CPU on a shared machine does not count).
 struct Deviation {
     worst: [f64; 3],
     seconds: [f64; 3],
@@ -484,8 +485,7 @@ fn check_reference(s: &Scene, w: &Work, checked: &[usize]) -> Deviation {
         Some(v) => v.iter().map(|p| Vec3::from_array(p.map(f64::from))).collect(),
         None => vec![Vec3::zero(); pos.len()],
     };
-    let mut d = Deviation { worst: [0.0; 3], seconds: [0.0; 3] };
-    let mut counted = [0usize; 3];
+    let mut d = Deviation { worst: [0.0; 3], seconds: [f64::INFINITY; 3] };
     for &c in checked {
         let t = Instant::now();
         let locals: Vec<Mat4<f64>> = (0..joints)
@@ -502,8 +502,7 @@ fn check_reference(s: &Scene, w: &Work, checked: &[usize]) -> Deviation {
         reference::local_to_model(&h, &locals, &mut models).expect("reference local-to-model");
         let mut palette = vec![Mat4::identity(); joints];
         reference::skinning_palette(&models, &ib, &mut palette).expect("reference palette");
-        d.seconds[0] += t.elapsed().as_secs_f64();
-        counted[0] += 1;
+        d.seconds[0] = d.seconds[0].min(t.elapsed().as_secs_f64());
         let scale = models.iter().flat_map(|m| m.col(3)).fold(1.0f64, |a, x| a.max(x.abs()));
         for (j, want) in models.iter().enumerate() {
             let got = affine(w.frame_models.row(j * n + c).unwrap_or([f32::NAN; 12]));
@@ -513,15 +512,13 @@ fn check_reference(s: &Scene, w: &Work, checked: &[usize]) -> Deviation {
         let t = Instant::now();
         let (mut lp, mut ln) = (vec![Vec3::zero(); pos.len()], vec![Vec3::zero(); pos.len()]);
         reference::skin_lbs(&palette, &pos, &nrm, &infl, &mut lp, &mut ln).expect("reference LBS");
-        d.seconds[1] += t.elapsed().as_secs_f64();
+        d.seconds[1] = d.seconds[1].min(t.elapsed().as_secs_f64());
         let t = Instant::now();
         let mut dq = vec![reference::DualQuat::identity(); joints];
         reference::dual_quat_palette(&palette, &mut dq).expect("reference DQ palette");
         let (mut dp, mut dn) = (vec![Vec3::zero(); pos.len()], vec![Vec3::zero(); pos.len()]);
         reference::skin_dqs(&dq, &pos, &nrm, &infl, &mut dp, &mut dn).expect("reference DQS");
-        d.seconds[2] += t.elapsed().as_secs_f64();
-        counted[1] += 1;
-        counted[2] += 1;
+        d.seconds[2] = d.seconds[2].min(t.elapsed().as_secs_f64());
         for (slot, (want, got)) in [(1, (&lp, &sk.lbs.0)), (2, (&dp, &sk.dqs.0))] {
             let scale =
                 want.iter().fold(1.0f64, |a, p| a.max(p.x.abs().max(p.y.abs()).max(p.z.abs())));
@@ -533,9 +530,6 @@ fn check_reference(s: &Scene, w: &Work, checked: &[usize]) -> Deviation {
                     if e.is_nan() { f64::INFINITY } else { d.worst[slot].max(e / scale) };
             }
         }
-    }
-    for (s, c) in d.seconds.iter_mut().zip(counted) {
-        *s /= c.max(1) as f64;
     }
     d
 }
@@ -660,6 +654,9 @@ fn run() -> Result<bool, String> {
             if frame_ok { "" } else { "; FRAME JOB DIFFERS FROM THE STAGES" },
         );
     }
+    // No skinned character: no skinning timings (shown as "—").
+    let num = |x: f64| if x.is_finite() { format!("{x:.2}") } else { "—".to_string() };
+    let times = |x: f64| if x.is_finite() { format!("{x:.0}×") } else { "—".to_string() };
     let r = d.seconds;
     let (rl2m, rlbs, rdqs) = (
         r[0] * 1e9 / joints as f64,
@@ -667,16 +664,23 @@ fn run() -> Result<bool, String> {
         r[2] * 1e9 / vertices.max(1) as f64,
     );
     println!(
-        "{:<15} {:>8} {:>8} {:>17.2} {:>8} {:>8} {:>8.2} {:>8.2}  (f64, one character at a time)",
-        "reference", "—", "—", rl2m, "", "", rlbs, rdqs
+        "{:<15} {:>8} {:>8} {:>17} {:>8} {:>8} {:>8} {:>8}  (f64, one character at a time)",
+        "reference",
+        "—",
+        "—",
+        num(rl2m),
+        "",
+        "",
+        num(rlbs),
+        num(rdqs)
     );
     let l2m_pal = (dispatched[2] + dispatched[3]) * 1e9 / total_joints;
     println!(
-        "speed-up of the dispatched backend ({}) over the reference: local-to-model + palette {:.0}×, LBS {:.0}×, DQS {:.0}×",
+        "speed-up of the dispatched backend ({}) over the reference: local-to-model + palette {}, LBS {}, DQS {}",
         Backend::best().name(),
-        rl2m / l2m_pal,
-        rlbs / (dispatched[5] * 1e9 / verts),
-        rdqs / (dispatched[6] * 1e9 / verts),
+        times(rl2m / l2m_pal),
+        times(rlbs / (dispatched[5] * 1e9 / verts)),
+        times(rdqs / (dispatched[6] * 1e9 / verts)),
     );
     Ok(ok)
 }
