@@ -273,7 +273,8 @@ impl Kernels {
     /// along the straight line. NaN in a component of `a`, `b` or in `t` gives NaN in that
     /// output component (all four for `t`). Any inputs are accepted (not only unit ones).
     /// Error: the deterministic mode is bit-identical to the reference's f32 instance (two
-    /// products and a sum, ≤ 1.5 ulp of the largest term); the fast mode fuses one product.
+    /// products and a sum, ≤ 1.5·2⁻²³·(|(1 − t)·a| + |t·b|) per component); the fast mode
+    /// fuses one product (same bound).
     ///
     /// All batches must have the same length ([`Error::LengthMismatch`] otherwise, before
     /// anything is written).
