@@ -4,7 +4,7 @@
 //! axes, Euler angles in all 24 conventions, axis-angle, unit quaternions, rotation matrices,
 //! interpolation, dual quaternions, joint hierarchies and skinning.
 //!
-//! The crate is `no_std` and needs no allocator. Its [`reference`] module is the plain
+//! The crate is `no_std` and needs no allocator. Its [`reference`](mod@reference) module is the plain
 //! scalar path: the textbook formulas written literally, generic over `f32` and `f64`, which checks
 //! every fast path.
 //!
