@@ -6,6 +6,9 @@
 //! target features already guarantee the backend); [`Kernels::with_backend`] forces one, as
 //! tests and benchmarks do.
 
+// No reachable panic in the public entry points (issue 5): these lints prove it.
+#![deny(clippy::panic, clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
+
 use crate::Error;
 use crate::lanes::{self, Exact, Fast, Precision, Simd, WithSimd};
 use core::marker::PhantomData;

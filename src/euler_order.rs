@@ -1,5 +1,8 @@
 //! The 24 Euler-angle conventions: 12 axis sequences, each extrinsic or intrinsic.
 
+// No reachable panic in the public entry points (issue 5): these lints prove it.
+#![deny(clippy::panic, clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
+
 use core::fmt;
 
 /// A coordinate axis of the right-handed frame.
@@ -142,11 +145,14 @@ impl EulerOrder {
     /// All 24 conventions: each sequence extrinsic, then intrinsic.
     pub const ALL: [EulerOrder; 24] = {
         let mut all = [EulerOrder::new(EulerSequence::XYZ, Frame::Extrinsic); 24];
-        let mut i = 0;
-        while i < 12 {
-            all[2 * i] = EulerOrder::new(EulerSequence::ALL[i], Frame::Extrinsic);
-            all[2 * i + 1] = EulerOrder::new(EulerSequence::ALL[i], Frame::Intrinsic);
-            i += 1;
+        // Slice patterns, not indexing: two slots per sequence, 24 = 2 · 12.
+        let mut slots: &mut [EulerOrder] = &mut all;
+        let mut seqs: &[EulerSequence] = &EulerSequence::ALL;
+        while let ([ext, int, rest @ ..], [seq, more @ ..]) = (slots, seqs) {
+            *ext = EulerOrder::new(*seq, Frame::Extrinsic);
+            *int = EulerOrder::new(*seq, Frame::Intrinsic);
+            slots = rest;
+            seqs = more;
         }
         all
     };
@@ -209,11 +215,22 @@ impl EulerOrder {
 
     /// scipy's spelling of this convention: `"xyz"` (extrinsic) or `"XYZ"` (intrinsic).
     pub const fn scipy_name(self) -> &'static str {
-        const LOWER: [&str; 12] =
-            ["xyz", "xzy", "yxz", "yzx", "zxy", "zyx", "xyx", "xzx", "yxy", "yzy", "zxz", "zyz"];
         match self.frame {
             Frame::Intrinsic => self.sequence.name(),
-            Frame::Extrinsic => LOWER[self.sequence as usize],
+            Frame::Extrinsic => match self.sequence {
+                EulerSequence::XYZ => "xyz",
+                EulerSequence::XZY => "xzy",
+                EulerSequence::YXZ => "yxz",
+                EulerSequence::YZX => "yzx",
+                EulerSequence::ZXY => "zxy",
+                EulerSequence::ZYX => "zyx",
+                EulerSequence::XYX => "xyx",
+                EulerSequence::XZX => "xzx",
+                EulerSequence::YXY => "yxy",
+                EulerSequence::YZY => "yzy",
+                EulerSequence::ZXZ => "zxz",
+                EulerSequence::ZYZ => "zyz",
+            },
         }
     }
 }

@@ -188,11 +188,9 @@ fn accumulate<V: Vector, P: Precision>(acc: &mut [V; 10], x: [V; 10], w: V) {
     let d = quat_dot([acc[3], acc[4], acc[5], acc[6]], q);
     let zero = w.splat_like(0.0);
     let wq = V::select(d.lt(zero), -w, w);
-    for c in [0, 1, 2, 7, 8, 9] {
-        acc[c] = P::mul_add(x[c], w, acc[c]);
-    }
-    for c in 3..7 {
-        acc[c] = P::mul_add(x[c], wq, acc[c]);
+    let ws = [w, w, w, wq, wq, wq, wq, w, w, w];
+    for ((a, x), w) in acc.iter_mut().zip(x).zip(ws) {
+        *a = P::mul_add(x, w, *a);
     }
 }
 
@@ -253,8 +251,8 @@ impl Kernel for Blend<'_> {
             for l in additive.iter().filter(|l| l.weight != 0.0) {
                 let w = layer_weight(s, l, j, len);
                 let x = load_pose(s, &l.pose, j, len);
-                for c in 0..3 {
-                    pose[c] = P::mul_add(x[c], w, pose[c]);
+                for (p, x) in pose.iter_mut().zip(x).take(3) {
+                    *p = P::mul_add(x, w, *p);
                 }
                 // nlerp(1, ±q_add, w) with the sign making its w component ≥ 0.
                 let ws = w.flip_sign(x[6]);
@@ -264,8 +262,8 @@ impl Kernel for Blend<'_> {
                 let q = quat_mul(a, [pose[3], pose[4], pose[5], pose[6]]);
                 pose[3..7].copy_from_slice(&q);
                 let u = one - w;
-                for c in 7..10 {
-                    pose[c] = pose[c] * P::mul_add(x[c], w, u);
+                for (p, x) in pose.iter_mut().zip(x).skip(7) {
+                    *p = *p * P::mul_add(x, w, u);
                 }
             }
             for (o, v) in out.iter_mut().zip(pose) {

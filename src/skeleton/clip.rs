@@ -97,6 +97,18 @@ impl ChannelKind {
         }
     }
 
+    /// The kind's entry of a per-kind array (element [`index`](Self::index)), without a
+    /// bounds check that could panic.
+    #[inline(always)]
+    fn pick<T: Copy>(self, a: &[T; 3]) -> T {
+        let [t, r, s] = *a;
+        match self {
+            ChannelKind::Translation => t,
+            ChannelKind::Rotation => r,
+            ChannelKind::Scale => s,
+        }
+    }
+
     const fn name(self) -> [&'static str; 4] {
         match self {
             ChannelKind::Translation => [
@@ -198,7 +210,7 @@ impl<'a> Clip<'a> {
         let _ = per_key;
         let channels = [translation, rotation, scale];
         for kind in ChannelKind::ALL {
-            let ch = channels[kind.index()];
+            let ch = kind.pick(&channels);
             let [values, ins, outs, modes] = kind.name();
             if let Interpolations::PerJoint(m) = ch.interpolation {
                 expect_len(modes, joints, m.len())?;
@@ -246,12 +258,12 @@ impl<'a> Clip<'a> {
 
     /// The keys of one channel kind.
     pub fn channel(&self, kind: ChannelKind) -> ChannelKeys<'a> {
-        self.channels[kind.index()]
+        kind.pick(&self.channels)
     }
 
     /// The set of interpolation modes a channel kind uses, as bits.
     pub(crate) fn modes(&self, kind: ChannelKind) -> u8 {
-        self.modes[kind.index()]
+        kind.pick(&self.modes)
     }
 }
 
@@ -265,7 +277,8 @@ fn check_times(times: &[f32]) -> Result<(), Error> {
             what: "clip key times must be finite (no NaN or infinity)",
         });
     }
-    if times.windows(2).any(|w| w[0].partial_cmp(&w[1]) != Some(core::cmp::Ordering::Less)) {
+    let less = Some(core::cmp::Ordering::Less);
+    if times.iter().zip(times.iter().skip(1)).any(|(a, b)| a.partial_cmp(b) != less) {
         return Err(Error::InvalidArgument { what: "clip key times must be strictly increasing" });
     }
     Ok(())
@@ -464,8 +477,9 @@ mod owned {
                     return bad("key times must be finite (no NaN or infinity)");
                 }
                 if t.times
-                    .windows(2)
-                    .any(|w| w[0].partial_cmp(&w[1]) != Some(core::cmp::Ordering::Less))
+                    .iter()
+                    .zip(t.times.iter().skip(1))
+                    .any(|(a, b)| a.partial_cmp(b) != Some(core::cmp::Ordering::Less))
                 {
                     return bad("key times must be strictly increasing");
                 }
@@ -534,16 +548,17 @@ mod owned {
                 }
                 for (k, &time) in times.iter().enumerate() {
                     let key = evaluate(t, time);
-                    for c in 0..comps.min(4) {
+                    let parts = key.value.iter().zip(&key.in_tangent).zip(&key.out_tangent);
+                    for (c, ((value, in_tangent), out_tangent)) in parts.enumerate().take(comps) {
                         let i = at(k, c, t.joint);
                         if let Some(v) = values.get_mut(i) {
-                            *v = key.value[c] as f32;
+                            *v = *value as f32;
                         }
                         if let Some(v) = ins.get_mut(i) {
-                            *v = key.in_tangent[c] as f32;
+                            *v = *in_tangent as f32;
                         }
                         if let Some(v) = outs.get_mut(i) {
-                            *v = key.out_tangent[c] as f32;
+                            *v = *out_tangent as f32;
                         }
                     }
                 }
@@ -580,6 +595,21 @@ mod owned {
     fn value4(t: &Track<'_>, k: usize, part: usize) -> [f64; 4] {
         let comps = t.kind.components();
         core::array::from_fn(|c| if c < comps { component(t, k, part, c) } else { 0.0 })
+    }
+
+    /// `f` applied to the components of four 4-vectors, component by component.
+    fn zip4(
+        a: [f64; 4],
+        b: [f64; 4],
+        c: [f64; 4],
+        d: [f64; 4],
+        f: impl Fn(f64, f64, f64, f64) -> f64,
+    ) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        for ((((o, a), b), c), d) in out.iter_mut().zip(a).zip(b).zip(c).zip(d) {
+            *o = f(a, b, c, d);
+        }
+        out
     }
 
     /// The track's curve at `time` (a key time of the clip), with the tangents a key there
@@ -630,7 +660,7 @@ mod owned {
                 let value = if t.kind == ChannelKind::Rotation {
                     quat_slerp(Quat::from_xyzw(a), Quat::from_xyzw(b), s).to_xyzw()
                 } else {
-                    core::array::from_fn(|c| a[c] * (1.0 - s) + b[c] * s)
+                    zip4(a, b, zero, zero, |a, b, _, _| a * (1.0 - s) + b * s)
                 };
                 Key { value, in_tangent: zero, out_tangent: zero }
             }
@@ -647,11 +677,11 @@ mod owned {
                     -6.0 * s2 + 6.0 * s,
                     3.0 * s2 - 2.0 * s,
                 );
-                let value = core::array::from_fn(|c| {
-                    h00 * v0[c] + d * h10 * b0[c] + h01 * v1[c] + d * h11 * a1[c]
+                let value = zip4(v0, b0, v1, a1, |v0, b0, v1, a1| {
+                    h00 * v0 + d * h10 * b0 + h01 * v1 + d * h11 * a1
                 });
-                let slope = core::array::from_fn(|c| {
-                    (g00 * v0[c] + g01 * v1[c]) / d + g10 * b0[c] + g11 * a1[c]
+                let slope = zip4(v0, b0, v1, a1, |v0, b0, v1, a1| {
+                    (g00 * v0 + g01 * v1) / d + g10 * b0 + g11 * a1
                 });
                 Key { value, in_tangent: slope, out_tangent: slope }
             }

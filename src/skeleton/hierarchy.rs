@@ -102,7 +102,10 @@ impl<'a> Skeleton<'a> {
         let mut depth = alloc::vec![0u16; n];
         for j in 0..n {
             if let Some(p) = self.parent(j) {
-                depth[j] = depth.get(p).copied().unwrap_or(0).saturating_add(1);
+                let d = depth.get(p).copied().unwrap_or(0).saturating_add(1);
+                if let Some(slot) = depth.get_mut(j) {
+                    *slot = d;
+                }
             }
         }
         let mut order: alloc::vec::Vec<u16> = (0..n as u16).collect();

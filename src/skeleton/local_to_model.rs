@@ -93,14 +93,15 @@ impl Kernel for Single<'_> {
             // usually are): then they are loaded, not gathered.
             let first = parents.get(j).copied().unwrap_or(super::NO_PARENT);
             let mut consecutive = first != super::NO_PARENT;
-            while end < limit {
+            // `limit - j ≤ lanes ≤ MAX_LANES`, so the zip stops at `limit`, not earlier.
+            for (i, r) in idx.iter_mut().zip(root.iter_mut()).take(limit - j) {
                 let p = parents.get(end).copied().unwrap_or(super::NO_PARENT);
                 let k = end - j;
                 if p == super::NO_PARENT {
-                    (idx[k % MAX_LANES], root[k % MAX_LANES]) = (0, 1.0);
+                    (*i, *r) = (0, 1.0);
                     consecutive = false;
                 } else if usize::from(p) < j {
-                    (idx[k % MAX_LANES], root[k % MAX_LANES]) = (u32::from(p), 0.0);
+                    (*i, *r) = (u32::from(p), 0.0);
                     consecutive &= usize::from(p) == usize::from(first) + k;
                 } else {
                     break;

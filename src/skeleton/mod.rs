@@ -5,6 +5,9 @@
 //! on the best backend (or `run_with` on a chosen [`Kernels`](crate::Kernels) handle). A job
 //! never panics and never reads or writes out of bounds; a failed validation writes nothing.
 
+// No reachable panic in the public entry points (issue 5): these lints prove it.
+#![deny(clippy::panic, clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
+
 mod blending;
 pub mod clip;
 mod crowd_frame;

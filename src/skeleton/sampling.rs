@@ -419,8 +419,8 @@ fn hermite<S: Simd, P: Precision, const C: usize>(
 ) -> [S::V; C] {
     let [h0, h1, h2, h3] = [s.splat(h[0]), s.splat(h[1]), s.splat(h[2]), s.splat(h[3])];
     let mut out = v0;
-    for c in 0..C {
-        out[c] = P::mul_add(h3, a1[c], P::mul_add(h2, v1[c], P::mul_add(h1, b0[c], h0 * v0[c])));
+    for ((((o, v0), b0), v1), a1) in out.iter_mut().zip(v0).zip(b0).zip(v1).zip(a1) {
+        *o = P::mul_add(h3, a1, P::mul_add(h2, v1, P::mul_add(h1, b0, h0 * v0)));
     }
     out
 }
@@ -466,8 +466,8 @@ fn sample_vec3<S: Simd, P: Precision>(
         let b = key::<S, 3>(s, ch.values, n, seg.k1, j, len);
         let t = s.splat(seg.s);
         let u = s.splat(1.0) - t;
-        for c in 0..3 {
-            out[c] = P::mul_add(a[c], u, b[c] * t);
+        for ((o, a), b) in out.iter_mut().zip(a).zip(b) {
+            *o = P::mul_add(a, u, b * t);
         }
     }
     if modes == LINEAR {
@@ -479,14 +479,14 @@ fn sample_vec3<S: Simd, P: Precision>(
     let (is_step, is_cubic) = joint_masks(s, ch.interpolation, j, len);
     if modes & CUBIC != 0 {
         let h = cubic::<S, P, 3>(s, clip, kind, seg, j, len);
-        for c in 0..3 {
-            out[c] = S::V::select(is_cubic, h[c], out[c]);
+        for (o, h) in out.iter_mut().zip(h) {
+            *o = S::V::select(is_cubic, h, *o);
         }
     }
     if modes & STEP != 0 {
         let st = key::<S, 3>(s, ch.values, n, seg.step, j, len);
-        for c in 0..3 {
-            out[c] = S::V::select(is_step, st[c], out[c]);
+        for (o, st) in out.iter_mut().zip(st) {
+            *o = S::V::select(is_step, st, *o);
         }
     }
     out
@@ -529,14 +529,14 @@ fn sample_rotation<S: Simd, P: Precision>(
     let (is_step, is_cubic) = joint_masks(s, ch.interpolation, j, len);
     if modes & CUBIC != 0 {
         let h = quat_normalize::<S::V, P>(cubic::<S, P, 4>(s, clip, kind, seg, j, len));
-        for c in 0..4 {
-            out[c] = S::V::select(is_cubic, h[c], out[c]);
+        for (o, h) in out.iter_mut().zip(h) {
+            *o = S::V::select(is_cubic, h, *o);
         }
     }
     if modes & STEP != 0 {
         let st = key::<S, 4>(s, ch.values, n, seg.step, j, len);
-        for c in 0..4 {
-            out[c] = S::V::select(is_step, st[c], out[c]);
+        for (o, st) in out.iter_mut().zip(st) {
+            *o = S::V::select(is_step, st, *o);
         }
     }
     out

@@ -15,8 +15,7 @@ macro_rules! glam_views {
             pub fn write_glam(&self, out: &mut [$G]) -> Result<(), Error> {
                 expect_len("out", self.len(), out.len())?;
                 for (i, o) in out.iter_mut().enumerate() {
-                    let $a: [f32; $K] =
-                        core::array::from_fn(|k| self.c[k].get(i).copied().unwrap_or_default());
+                    let $a: [f32; $K] = self.c.map(|c| c.get(i).copied().unwrap_or_default());
                     *o = $from;
                 }
                 Ok(())

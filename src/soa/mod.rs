@@ -5,6 +5,9 @@
 //! length is always well defined; batched operations then check that their views agree, once
 //! per call, before any work.
 
+// No reachable panic in the public entry points (issue 5): these lints prove it.
+#![deny(clippy::panic, clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
+
 use crate::Error;
 
 #[cfg(feature = "glam")]
