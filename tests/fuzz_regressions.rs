@@ -7,7 +7,7 @@ mod common;
 
 use common::soa::{every_backend, every_backend_and_mode};
 use quatlanes::reference::{self, Quat};
-use quatlanes::{Error, EulerOrder, Mat3s, Quats, QuatsMut, Vec3sMut};
+use quatlanes::{Error, EulerOrder, Mat3s, Mat3sMut, Quats, QuatsMut, Vec3sMut};
 
 /// `kernels` target, accuracy check of `quat_lerp`, found 2026-12-14: `a = b`, `t = 0.43132678`
 /// gives `x = −0.5699650` for the exact `−0.56996495`, one ulp of the result (5.96e-8) off.
@@ -65,5 +65,43 @@ fn euler_extraction_rejects_a_wrong_gimbal_length() {
             assert!(matches!(r, Err(Error::LengthMismatch { what: "gimbal", .. })), "{r:?}");
             assert!(angles.iter().flatten().all(|a| a.is_nan()) && flags.iter().all(|f| *f));
         }
+    }
+}
+
+/// `kernels` target, NaN rule of `orthonormalize`, found 2026-12-18: a first column
+/// `(∞, 0.379, −∞)` gives `e0 = (NaN, 0, NaN)`: the finite component over the infinite
+/// length is 0, not NaN as the documentation then said ("±∞ input gives NaN output"). The
+/// kernel is right (it is the reference's arithmetic); the documentation now states the
+/// rule asserted here: NaN in the infinite entries of `e0`, ±0 in its finite ones, NaN in
+/// all of `e1` and `e2` (in the fast mode the finite entries of `e0` may be NaN too).
+#[test]
+fn orthonormalize_of_an_infinite_first_column() {
+    let m = [
+        f32::INFINITY,
+        0.378_723_14,
+        f32::NEG_INFINITY,
+        -1.569_702_1,
+        0.652_343_75,
+        0.0,
+        1.0,
+        1.0,
+        1.0,
+    ];
+    let col = |c: usize| vec![m[c]];
+    let c: [Vec<f32>; 9] = core::array::from_fn(col);
+    let input = Mat3s::new(&c[0], &c[1], &c[2], &c[3], &c[4], &c[5], &c[6], &c[7], &c[8]).unwrap();
+    for k in every_backend_and_mode() {
+        let mut o: [Vec<f32>; 9] = core::array::from_fn(|_| vec![7.0]);
+        let [a, b, c, d, e, f, g, h, i] = &mut o;
+        k.orthonormalize(input, Mat3sMut::new(a, b, c, d, e, f, g, h, i).unwrap()).unwrap();
+        let got: Vec<f32> = o.iter().map(|v| v[0]).collect();
+        assert!(got[0].is_nan() && got[2].is_nan(), "{k:?}: {got:?}");
+        // ±0 in the deterministic mode; the fast mode's refined 1/√∞ estimate is NaN.
+        if k.precision() == quatlanes::Mode::Deterministic {
+            assert_eq!(got[1], 0.0, "{k:?}: {got:?}");
+        } else {
+            assert!(got[1] == 0.0 || got[1].is_nan(), "{k:?}: {got:?}");
+        }
+        assert!(got[3..].iter().all(|x| x.is_nan()), "{k:?}: {got:?}");
     }
 }

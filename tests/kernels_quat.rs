@@ -166,6 +166,42 @@ fn edge_cases_give_the_documented_results() {
     }
 }
 
+/// The range documented on `quat_normalize` and `quat_inverse`: accurate for
+/// 1e-18 ≤ |q| ≤ 1e18; beyond, the documented results (never a panic).
+#[test]
+fn normalize_and_inverse_range_is_as_documented() {
+    let h = core::f32::consts::FRAC_1_SQRT_2;
+    let rows = [
+        [1e18 * h, 0.0, 0.0, 1e18 * h],
+        [1e-18 * h, 0.0, 0.0, 1e-18 * h],
+        [0.0, 0.0, 0.0, 1e20],
+        [3e-23, 0.0, 0.0, 3e-23],
+    ];
+    let a = Soa::from_rows(&rows);
+    for k in every_backend_and_mode() {
+        let [_, _, inv, norm] = run_all(k, &a, &a);
+        // Inside the range: unit to 1e-6, and the inverse times q is 1.
+        for (r, q) in rows.iter().enumerate().take(2) {
+            let n = norm.row(r);
+            assert!((n[0] - h).abs() < 1e-6 && (n[3] - h).abs() < 1e-6, "{k:?}: {n:?}");
+            let i = inv.row(r);
+            let w = q[0] * -i[0] + q[3] * i[3]; // (q · q⁻¹).w for q = (x, 0, 0, w)
+            assert!((w - 1.0).abs() < 1e-6, "{k:?}: {w}");
+        }
+        if k.precision() == Mode::Deterministic {
+            // |q|² overflows: zero components.
+            assert_eq!(norm.row(2), [0.0; 4], "{k:?}");
+            assert_eq!(inv.row(2).map(f32::abs), [0.0; 4], "{k:?}");
+            // |q|² subnormal: finite, not unit.
+            assert!(norm.row(3).iter().all(|c| c.is_finite()), "{k:?}");
+        } else {
+            // The estimate instructions: NaN or non-finite, or (scalar fast mode) as above.
+            let n2 = norm.row(2);
+            assert!(n2.iter().all(|c| c.is_nan()) || n2 == [0.0; 4], "{k:?}: {n2:?}");
+        }
+    }
+}
+
 #[test]
 fn mismatched_lengths_are_errors_and_write_nothing() {
     let a = Soa::<4>::zeros(5);

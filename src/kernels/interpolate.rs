@@ -307,7 +307,9 @@ impl Kernels {
     /// has norm at least `1/√2`. Non-unit inputs are blended as they are, and the result is
     /// normalised. Outside `[0, 1]` `t` extrapolates along the line before normalising; where
     /// the sum vanishes (zero inputs, or extrapolating through the origin) the result is NaN,
-    /// as it is for NaN in any input (every component).
+    /// as it is for NaN in any input (every component). The normalisation has
+    /// [`Kernels::quat_normalize`]'s range: sums with norm above about 1e18 or below 1e-18
+    /// give the results documented there.
     ///
     /// All batches must have the same length ([`Error::LengthMismatch`] otherwise, before
     /// anything is written).

@@ -74,7 +74,12 @@ impl Kernels {
     /// the refined reciprocal square root may leave rounding noise in `u` instead, and the
     /// result is then meaningless); so does a column whose squared length underflows or
     /// overflows `f32` (shorter than about 1e-22 or longer than about 1e19), as in the f32
-    /// reference. NaN or ±∞ input gives NaN output. Error bound: ≤ 1e-6
+    /// reference. NaN in the first column gives NaN in all nine entries, NaN in the second
+    /// the last six; an infinite component of the first column gives NaN in that entry of
+    /// `e0` (its finite entries become ±0, a finite number over an infinite length, in the
+    /// deterministic mode; NaN in the fast mode, whose `1/√∞` estimate is NaN) and in
+    /// all of `e1` and `e2`; an infinite second column gives non-finite or meaningless
+    /// entries. Never a panic. Error bound: ≤ 1e-6
     /// absolute per entry for matrices within 0.1 per entry of a rotation (the error grows
     /// like `1e-7 / sin α` as the angle `α` between the first two columns shrinks). In the
     /// deterministic mode the bits are those of the f32 reference.

@@ -160,6 +160,12 @@ impl Kernels {
 
     /// `out[i] = q[i]* / |q[i]|²`, the multiplicative inverse of any non-zero quaternion.
     /// The zero quaternion gives non-finite components.
+    ///
+    /// Range: `|q|²` is computed in f32, so the result is accurate for `1e-18 ≤ |q| ≤ 1e18`.
+    /// Beyond about 1.8e19 `|q|²` overflows to +∞ and the deterministic mode gives zero
+    /// components; below about 1e-19 it is subnormal or zero and the result loses precision
+    /// or is non-finite. The fast mode's reciprocal estimate treats a subnormal as zero, so
+    /// there those inputs give non-finite components. Never a panic.
     pub fn quat_inverse(&self, q: Quats<'_>, out: QuatsMut<'_>) -> Result<(), Error> {
         expect_len("out", q.len(), out.len())?;
         self.run(Inverse { q, out });
@@ -167,6 +173,14 @@ impl Kernels {
     }
 
     /// `out[i] = q[i] / |q[i]|`. The zero quaternion gives NaN; NaN in gives NaN out.
+    ///
+    /// Range: `|q|²` is computed in f32 without rescaling (rescaling would cost a quarter of
+    /// the kernel's time for inputs no caller has), so the result is accurate (≤ 1e-6) for
+    /// `1e-18 ≤ |q| ≤ 1e18`. Beyond about 1.8e19 `|q|²` overflows to +∞ and the result is
+    /// zero (deterministic mode) or NaN (fast mode); below about 1e-19 `|q|²` is subnormal:
+    /// the deterministic mode loses precision (still finite, not unit), and the fast mode's
+    /// `1/√x` estimate treats the subnormal as zero and gives non-finite components. Never a
+    /// panic; `tests/kernels_quat.rs` checks these results.
     pub fn quat_normalize(&self, q: Quats<'_>, out: QuatsMut<'_>) -> Result<(), Error> {
         expect_len("out", q.len(), out.len())?;
         self.run(Normalize { q, out });

@@ -278,7 +278,10 @@ impl<'a> CrowdFrameJob<'a> {
             for (l, weights) in layers.iter().zip(w.chunks_mut(cs)) {
                 let src = l.weights.get(chars.clone()).unwrap_or_default();
                 for row in weights.get_mut(..e).unwrap_or_default().chunks_exact_mut(width) {
-                    row.copy_from_slice(src);
+                    // A zip, not copy_from_slice: no length assertion to reach.
+                    for (d, s) in row.iter_mut().zip(src) {
+                        *d = *s;
+                    }
                 }
             }
             if rest_width != width {
