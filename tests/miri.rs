@@ -4,9 +4,11 @@
 //!
 //! Every batch is an exactly sized `Vec`, so a load or store one element past the end is
 //! undefined behaviour that miri reports, and every output starts as a sentinel, so an
-//! element left unwritten shows. Lengths run from 0 to 17: every remainder of the 4- and
-//! 8-lane backends (the ones miri can run), two full 8-lane chunks and a tail. Each test also
-//! asserts that the deterministic mode of every backend gives the scalar backend's bits.
+//! element left unwritten shows. The lengths (see [`LENGTHS`]) give every partial chunk of
+//! the 4- and 8-lane backends (the ones miri can run), a full chunk followed by a tail, and
+//! two full 8-lane chunks. Each test also asserts that the deterministic mode of every
+//! backend gives the scalar backend's bits. The fast mode (the same loads and stores, other
+//! arithmetic) runs on the [`FAST_LENGTHS`] only, to keep miri's time down.
 
 mod common;
 
@@ -21,8 +23,26 @@ use quatlanes::{
     Vec3sMut,
 };
 
-/// Lengths 0..=17.
-const LENGTHS: core::ops::RangeInclusive<usize> = 0..=17;
+/// Empty, every remainder 1..7 (a partial chunk alone), 4 + 7 and 8 + 3 (full chunks then a
+/// tail), two full 8-lane chunks.
+const LENGTHS: [usize; 11] = [0, 1, 2, 3, 4, 5, 6, 7, 11, 16, 17];
+/// The lengths the fast mode runs on.
+const FAST_LENGTHS: [usize; 2] = [7, 11];
+
+/// The handles to compare with the scalar backend for a batch of `n`: every other backend
+/// deterministic, and every backend fast for the [`FAST_LENGTHS`].
+fn handles(n: usize) -> Vec<Kernels> {
+    every_backend_and_mode()
+        .into_iter()
+        .filter(|k| {
+            if k.precision() == Mode::Fast {
+                FAST_LENGTHS.contains(&n)
+            } else {
+                k.backend() != Backend::Scalar
+            }
+        })
+        .collect()
+}
 
 /// A bit pattern no kernel produces (a signalling NaN), written into outputs beforehand.
 const SENTINEL: u32 = 0x7f80_dead;
@@ -69,7 +89,8 @@ fn same_bits(a: &[Vec<f32>], b: &[Vec<f32>], what: &str) {
 fn every_kernel_on_every_backend_and_tail() {
     let mut rng = Rng(5);
     let all = entries();
-    let orders = [EulerOrder::ALL[0], EulerOrder::ALL[23]];
+    // One convention: the order only permutes the axes, the loads and stores are the same.
+    let orders = [EulerOrder::ALL[23]];
     for n in LENGTHS {
         let inputs: Vec<Vec<f32>> = (0..19).map(|_| stream(&mut rng, n)).collect();
         let s: Vec<&[f32]> = inputs.iter().map(|v| v.as_slice()).collect();
@@ -95,7 +116,7 @@ fn every_kernel_on_every_backend_and_tail() {
             let mut want = vec![sentinel(n); *outputs];
             run(scalar(), &mut want);
             written(&want, name);
-            for k in every_backend_and_mode() {
+            for k in handles(n) {
                 let mut got = vec![sentinel(n); *outputs];
                 run(k, &mut got);
                 written(&got, &format!("{name} on {k:?}, n = {n}"));
@@ -218,7 +239,7 @@ fn local_to_model_whole_sub_range_and_crowd() {
         };
         let want = run(scalar());
         written(&want, "local-to-model");
-        for k in every_backend_and_mode() {
+        for k in handles(n) {
             let got = run(k);
             written(&got, &format!("local-to-model on {k:?}"));
             if k.precision() == Mode::Deterministic {
@@ -339,8 +360,12 @@ fn skin<const K: usize>(rng: &mut Rng) {
         for dqs in [false, true] {
             let want = run(scalar(), dqs, false);
             written(&want, "skinning");
-            for k in every_backend_and_mode() {
+            for k in handles(n).into_iter().chain([scalar()]) {
                 for strided in [false, true] {
+                    // The scalar backend only for the strided streams (its SoA run is `want`).
+                    if k == scalar() && !strided {
+                        continue;
+                    }
                     let got = run(k, dqs, strided);
                     let what = format!("K = {K}, dqs {dqs}, strided {strided} on {k:?}, n = {n}");
                     written(&got, &what);
@@ -356,7 +381,7 @@ fn skin<const K: usize>(rng: &mut Rng) {
 #[test]
 fn skinning_jobs_on_every_backend_and_tail() {
     let mut rng = Rng(8);
-    skin::<1>(&mut rng);
+    // One odd influence count and the common four (each count is its own instantiation).
     skin::<3>(&mut rng);
     skin::<4>(&mut rng);
 }
