@@ -614,13 +614,23 @@ fn check_two_bone(p: &Problem) -> Option<f64> {
     let got = p.solved(&out);
     let want = p.chain.models([r.start_correction, r.mid_correction]);
     let end_err = (pos(&got[2]) - pos(&want[2])).length() / c;
-    assert!(end_err < 1e-5, "end effector {end_err:e}: {p:?}");
+    let interior = sine(pos(&want[0]) - pos(&want[1]), pos(&want[2]) - pos(&want[1]));
+    // With weight 1 the start correction aims the end at the target whatever the mid angle's
+    // rounding, so the end lands within 1e-5. With a weight below 1 nothing compensates: the
+    // mid angle comes from an acos, whose input's f32 rounding δ moves it by δ/sin θ, θ the
+    // solved interior angle (at most about √(2δ) as θ → 0), and the end by that times the
+    // chain: bound 1e-5 + 3e-6/sin θ. (Found by the proptest, 2026-12-18: a nearly folded
+    // solution, sin θ = 0.0195, weight 0.57, end 1.26e-5 of the chain off; over 300 000
+    // random chains the end error times sin θ stayed below 2.1e-6.)
+    let cos_solved = ((l1 * l1 + l2 * l2 - d * d) / (2.0 * l1 * l2)).clamp(-1.0, 1.0);
+    let sin_theta = (1.0 - cos_solved * cos_solved).sqrt().min(interior);
+    let bound = if p.weight >= 1.0 { 1e-5 } else { 1e-5 + (3e-6 / sin_theta).min(3e-3) };
+    assert!(end_err < bound, "end effector {end_err:e} (bound {bound:e}): {p:?}");
     let borderline = (d - c * p.soften.clamp(0.0, 1.0)).abs() < 1e-4 * c
         || (d - (l1 - l2).abs()).abs() < 1e-4 * c;
     if !borderline {
         assert_eq!(out.reached, r.reached, "{p:?}");
     }
-    let interior = sine(pos(&want[0]) - pos(&want[1]), pos(&want[2]) - pos(&want[1]));
     // A short start-to-end vector makes its direction, and so the start correction, ill
     // conditioned (relative error ~ ε·c/|end − start|).
     if (pos(&want[2]) - pos(&want[0])).length() < 0.1 * c {
@@ -628,7 +638,7 @@ fn check_two_bone(p: &Problem) -> Option<f64> {
     }
     let clearly_out = p.soften >= 1.0 && (d > 1.02 * c || d < (l1 - l2).abs() - 0.02 * c);
     let near_pi = r.start_correction.w < 1e-3 || r.mid_correction.w < 1e-3;
-    if (interior < 0.05 && !clearly_out) || (near_pi && p.weight < 1.0) {
+    if (sin_theta < 0.05 && (!clearly_out || p.weight < 1.0)) || (near_pi && p.weight < 1.0) {
         return None;
     }
     let e = quat_distance(q64(out.start_joint_correction), r.start_correction)
@@ -652,7 +662,7 @@ fn two_bone_matches_the_reference() {
             assert!(e < 2e-5, "case {case}: {e:e}: {p:?}");
         }
     }
-    assert!(compared > 2000, "{compared}");
+    assert!(compared > 1700, "{compared}"); // about 62% of the chains are well conditioned
     println!("two-bone vs f64 reference: max correction error {worst:.2e} over {compared}");
 }
 
@@ -1565,4 +1575,46 @@ fn timing() {
     }) * 1e9
         / 1000.0;
     println!("TwoBoneIkJob::run {single:.1} ns, AimIkJob::run {single_aim:.1} ns ({acc})");
+}
+
+/// A case the proptest found (2026-12-18): the target just outside the inner reach
+/// (d = 0.265, |l1 − l2| = 0.259), so the wanted chain is nearly folded (sin θ = 0.0195) and
+/// the f32 acos rounding shows in the end effector (1.26e-5 of the chain length): within
+/// `check_two_bone`'s conditioned bound.
+#[test]
+fn two_bone_end_effector_near_a_fold() {
+    let v = |x, y, z| V::new(x, y, z);
+    let q = |w, x, y, z| Q::new(w, x, y, z);
+    let p = Problem {
+        chain: Chain {
+            t: [
+                v(0.1776595302860593, 0.7420477526401128, -0.9455732605598453),
+                v(-1.1871787052583167, -0.2652552001897719, -0.6983905649660389),
+                v(0.5514860753532949, 0.5436756334129444, 0.5311633748522319),
+            ],
+            r: [
+                q(
+                    -0.13783217095712844,
+                    0.8700728738092333,
+                    0.42160680950727597,
+                    0.2149957792322499,
+                ),
+                q(0.3489321597413902, 0.2284636558080074, -0.8457714727063175, 0.33274813572616174),
+                q(
+                    -0.36957342294215545,
+                    -0.016558598120747565,
+                    0.17024378033098084,
+                    0.9133226993465733,
+                ),
+            ],
+            s: [1.6976113805760018, 1.6559991410648527, 1.0],
+        },
+        mid_axis: v(-0.2627890712696992, 0.7973543867748423, -0.5432935540866688),
+        target: v(0.3278618656142866, 0.9311210709515376, -1.054913143030351),
+        pole: v(-0.23674469666042072, -0.23290130125818612, -1.4572837489349686),
+        twist: -0.583082000164779,
+        soften: 1.0,
+        weight: 0.5651579130674365,
+    };
+    check_two_bone(&p);
 }

@@ -408,17 +408,21 @@ pub struct TwoBoneIkOutput {
 ///   translations, uniform scales, bend directions, targets up to 1.4 chain lengths,
 ///   twists, soften and weight) plus a proptest:
 ///   - where the end joint lands after the corrections are applied: within 1e-5 of the
-///     chain length `l₁ + l₂` of where the reference puts it, for every chain whose pole is
-///     at least 0.05 rad off the start-to-target axis; a reachable target is reached within
+///     chain length `l₁ + l₂` of where the reference puts it with weight 1, for every chain
+///     whose pole is at least 0.05 rad off the start-to-target axis; with a weight below 1
+///     within `1e-5 + 3e-6 / sin θ` of it, `θ` the solved interior angle at the mid joint
+///     (near a fold or a straight chain the mid angle's acos is ill conditioned and a
+///     partial weight does not let the start correction compensate; measured: the error
+///     times `sin θ` ≤ 2.1e-6 over 300 000 random chains); a reachable target is reached within
 ///     1e-5 of the chain length (measured 8.9e-7; 6.3e-7 on the legs of the glTF
 ///     characters through the f32 local-to-model job), with the mid joint within 1e-5 of
 ///     the pole's plane (measured 9.5e-7);
 ///   - the corrections themselves: ≤ 2e-5 per component, sign-blind (measured 2.9e-6),
 ///     where they are well conditioned: the solved interior angle at the mid joint at
 ///     least asin 0.05 from straight and folded (or the target 2% of the chain beyond
-///     reach, without softening), the solved start-to-end distance at least 0.1 of the
-///     chain, and for weights below 1 the full correction not within 2e-3 rad of a half
-///     turn. Outside those the corrections are ill conditioned in any precision (the mid
+///     reach, without softening, and with weight 1), the solved start-to-end distance at
+///     least 0.1 of the chain, and for weights below 1 the full correction not within 2e-3
+///     rad of a half turn (measured 7.7e-6 over 187 000 such chains of 300 000). Outside those the corrections are ill conditioned in any precision (the mid
 ///     joint's position near full extension depends on the target distance like a square
 ///     root), but the end joint still lands on the target as above.
 /// - The fast mode computes the same bits (nothing here uses FMA or estimates).
