@@ -6,11 +6,11 @@
 //! file (the test prints it whole before it asserts) and check the other architectures:
 //!
 //! ```text
-//! QUATLANES_PRINT_DIGEST=1 cargo test --test determinism_digest every_backend_gives -- \
+//! QUATLANES_PRINT_DIGEST=1 cargo test --test suite determinism_digest::every_backend_gives -- \
 //!     --nocapture 2>/dev/null | grep -E '^(#|[0-9a-f]{16} )' > tests/data/determinism_digest.txt
 //! ```
 
-mod common;
+use crate::common;
 
 use common::catalogue::{EULER_KERNELS, entries, euler_run};
 use common::soa::{canonical_bits, every_backend};
@@ -150,7 +150,7 @@ fn every_backend_gives_the_committed_digest() {
     assert_eq!(
         got_names, names,
         "the kernel list changed: regenerate tests/data/determinism_digest.txt \
-         (QUATLANES_PRINT_DIGEST=1 cargo test --test determinism_digest -- --nocapture)"
+         (QUATLANES_PRINT_DIGEST=1 cargo test --test suite determinism_digest:: -- --nocapture)"
     );
     let wrong: Vec<String> = scalar
         .iter()

@@ -1,9 +1,9 @@
 //! Every input the cargo-fuzz targets in `fuzz/` found failing, as a plain test: the input
 //! written out, the symptom in the doc comment, the documented behaviour asserted on every
 //! backend and mode. A test for a crate bug that is not fixed yet is `#[ignore]`d with the
-//! reason, so that it stays visible (`cargo test --test fuzz_regressions -- --ignored`).
+//! reason, so that it stays visible (`cargo test --test suite fuzz_regressions:: -- --ignored`).
 
-mod common;
+use crate::common;
 
 use common::soa::{every_backend, every_backend_and_mode};
 use quatlanes::reference::{self, Quat};

@@ -4,7 +4,7 @@
 //! round trips, bit identity over every tail length (including chunks that take the
 //! rescaling path), accuracy over 10⁶ inputs per kernel, and length mismatches.
 
-mod common;
+use crate::common;
 
 use common::soa::{
     LENGTHS, Rng, Soa, assert_bit_identical, canonical_bits, every_backend, every_backend_and_mode,

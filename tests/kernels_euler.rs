@@ -3,7 +3,7 @@
 //! its neighbourhood, round trips, antipodal quaternions, bad input, bit identity over every
 //! tail length, and accuracy over more than 10⁶ inputs per kernel.
 
-mod common;
+use crate::common;
 
 use common::soa::{LENGTHS, Rng, Soa, assert_bit_identical, every_backend, every_backend_and_mode};
 use core::f64::consts::{FRAC_PI_2, PI};

@@ -1,6 +1,6 @@
 //! The batched quaternion algebra kernels against the f64 reference, on every backend.
 
-mod common;
+use crate::common;
 
 use common::soa::{LENGTHS, Rng, Soa, assert_bit_identical, every_backend, every_backend_and_mode};
 use proptest::prelude::*;

@@ -1,7 +1,7 @@
 //! The batched rotation kernels — rotating vectors, quaternion ↔ matrix, `Rx`/`Ry`/`Rz`,
 //! orthonormalisation — against the f64 reference, on every backend and in both modes.
 
-mod common;
+use crate::common;
 
 use common::soa::{LENGTHS, Rng, Soa, assert_bit_identical, every_backend, every_backend_and_mode};
 use proptest::prelude::*;

@@ -4,7 +4,7 @@
 //! over more than 10⁶ inputs per range, and length mismatches. The polynomials use no FMA or
 //! estimates, so every backend in either mode must give the bits of the scalar backend.
 
-mod common;
+use crate::common;
 
 use common::soa::{LENGTHS, Rng, canonical_bits, every_backend_and_mode};
 use core::f64::consts::PI;
@@ -486,7 +486,7 @@ fn accuracy_asin_acos() {
 
 /// Every `f32` of `[−8π, 8π]` (sin_cos) and `[−1, 1]` (asin, acos), on the best backend (all
 /// give the same bits): the measured maxima quoted in `lanes::math`. A few minutes (the f64
-/// reference dominates): `cargo test --test kernels_trig -- --ignored`.
+/// reference dominates): `cargo test --test suite kernels_trig:: -- --ignored`.
 #[test]
 #[ignore]
 fn exhaustive_sin_cos_asin_acos() {

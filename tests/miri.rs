@@ -10,7 +10,7 @@
 //! backend gives the scalar backend's bits. The fast mode (the same loads and stores, other
 //! arithmetic) runs on the [`FAST_LENGTHS`] only, to keep miri's time down.
 
-mod common;
+use crate::common;
 
 use common::catalogue::{EULER_KERNELS, entries, euler_run};
 use common::soa::{Rng, canonical_bits, every_backend, every_backend_and_mode};
@@ -30,12 +30,16 @@ const LENGTHS: [usize; 11] = [0, 1, 2, 3, 4, 5, 6, 7, 11, 16, 17];
 const FAST_LENGTHS: [usize; 2] = [7, 11];
 
 /// The handles to compare with the scalar backend for a batch of `n`: every other backend
-/// deterministic, and every backend fast for the [`FAST_LENGTHS`].
+/// deterministic, and every backend fast for the [`FAST_LENGTHS`], each only up to two of its
+/// chunks and one more lane (4-lane SSE2 up to 9: every tail alone and after a full chunk;
+/// longer batches add no access pattern it has not run, and cost miri minutes).
 fn handles(n: usize) -> Vec<Kernels> {
     every_backend_and_mode()
         .into_iter()
         .filter(|k| {
-            if k.precision() == Mode::Fast {
+            if n > 2 * k.backend().lanes().max(4) + 1 {
+                false
+            } else if k.precision() == Mode::Fast {
                 FAST_LENGTHS.contains(&n)
             } else {
                 k.backend() != Backend::Scalar

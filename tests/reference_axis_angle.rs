@@ -1,7 +1,7 @@
 //! Axis-angle and rotation vectors: the Rodrigues matrix, its inverse near 0 and near π,
 //! rotation vectors both ways, against the quaternion path, concrete values and glam (f32).
 
-mod common;
+use crate::common;
 
 use common::{angle, unit_quat, unit_vec3, vec3};
 use core::f64::consts::{FRAC_PI_2, PI};

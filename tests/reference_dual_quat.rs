@@ -1,7 +1,7 @@
 //! Dual-quaternion reference: construction, transforming points and vectors, composition
 //! order, normalisation, translation recovery, conjugates and inverse.
 
-mod common;
+use crate::common;
 
 use common::{unit_quat, vec3};
 use core::f64::consts::FRAC_PI_2;

@@ -2,7 +2,7 @@
 //! and axes; round trips through matrices and quaternions, exact gimbal lock and its
 //! neighbourhood; glam 0.34 as an independent opinion; the f32 instance.
 
-mod common;
+use crate::common;
 
 use common::{quat_distance, rotation, unit_quat};
 use core::f64::consts::{FRAC_PI_2, PI};

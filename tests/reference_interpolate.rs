@@ -2,7 +2,7 @@
 //! shortest path, nearly equal and opposite inputs, glam) and the squad spline (through the
 //! keyframes, C¹ at keyframes).
 
-mod common;
+use crate::common;
 
 use common::{quat_distance, unit_quat, unit_vec3, vec3};
 use core::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, PI};

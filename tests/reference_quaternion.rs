@@ -1,7 +1,7 @@
 //! Quaternion reference: Hamilton product, inverse, exp/ln, rotating vectors, axis-angle and
 //! matrix conversions, checked by identities, concrete values and glam.
 
-mod common;
+use crate::common;
 
 use common::{quat_distance, unit_quat, unit_vec3, vec3};
 use core::f64::consts::{FRAC_PI_2, PI};
@@ -354,7 +354,9 @@ proptest! {
         // a unit quaternion's logarithm is pure, with the half angle
         let unit = Quat::pure(v).exp();
         prop_assert!((unit.norm() - 1.0).abs() < 1e-15);
-        prop_assert!(unit.max_abs_diff(Quat::from_axis_angle(u, 2.0 * a)) < 1e-15);
+        // A few roundings apart (the norm |v|, v/|v|, the sine near π): measured ≤ 1.25e-15
+        // over 60 000 cases (1e-15, the earlier bound, failed once in CI).
+        prop_assert!(unit.max_abs_diff(Quat::from_axis_angle(u, 2.0 * a)) < 4e-15);
     }
 
     #[test]

@@ -7,7 +7,7 @@
 //! with `Quat::from_xyzw`), matrices row-major acting on column vectors, `a * b` applies `b`
 //! first, and Euler sequence `"xyz"` is extrinsic, `"XYZ"` intrinsic.
 
-mod common;
+use crate::common;
 
 use common::quat_distance;
 use core::f64::consts::{PI, TAU};

@@ -1,6 +1,6 @@
 //! Joint hierarchies of the reference path: validation, local to model, skinning palette.
 
-mod common;
+use crate::common;
 
 use common::{unit_quat, vec3};
 use core::f64::consts::FRAC_PI_2;

@@ -1,6 +1,6 @@
 //! Linear blend and dual-quaternion skinning of the reference path.
 
-mod common;
+use crate::common;
 
 use common::{unit_quat, unit_vec3, vec3};
 use core::f64::consts::{FRAC_PI_2, PI};

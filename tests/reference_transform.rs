@@ -1,6 +1,6 @@
 //! 2D and 3D transforms and rotation-matrix checks of the reference path.
 
-mod common;
+use crate::common;
 
 use common::{rotation, unit_quat, vec3};
 use core::f64::consts::{FRAC_PI_2, FRAC_PI_6, SQRT_2};

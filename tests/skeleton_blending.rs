@@ -2,7 +2,7 @@
 //! evaluation of the job's definition with the reference path's quaternions, on every backend
 //! and in both modes; hand-checked values; bit identity; every validation error.
 
-mod common;
+use crate::common;
 
 use common::soa::{LENGTHS, Rng, Soa, assert_bit_identical, every_backend, every_backend_and_mode};
 use proptest::prelude::*;

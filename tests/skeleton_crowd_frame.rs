@@ -3,7 +3,7 @@
 //! an f64 evaluation of its definition with the reference path; real glTF characters; every
 //! validation error.
 
-mod common;
+use crate::common;
 
 use common::soa::{Rng, canonical_bits, every_backend, every_backend_and_mode};
 use proptest::prelude::*;

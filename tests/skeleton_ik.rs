@@ -4,7 +4,7 @@
 //! error, the f64 reference (proptest over random chains), and the crowd jobs on every
 //! backend and mode (the same bits as the one-chain jobs).
 
-mod common;
+use crate::common;
 
 use common::quat_distance;
 use common::soa::{Rng, Soa, every_backend_and_mode};
@@ -1521,8 +1521,8 @@ fn a_crowd_of_foxes_reaches_its_targets_through_the_crowd_jobs() {
 }
 
 /// Throughput of the crowd jobs and of the one-chain job, run on request (best of 30 runs,
-/// the machine being shared): `cargo test --release --test skeleton_ik -- --ignored
-/// --nocapture timing`.
+/// the machine being shared): `cargo test --release --test suite skeleton_ik::timing --
+/// --ignored --nocapture`.
 #[test]
 #[ignore]
 fn timing() {

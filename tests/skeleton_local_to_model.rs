@@ -1,7 +1,7 @@
 //! Local-to-model jobs (one character, a sub-range, a crowd) against the f64 reference on
 //! every backend, and every validation error.
 
-mod common;
+use crate::common;
 
 use common::soa::{Rng, Soa, assert_bit_identical, every_backend, every_backend_and_mode};
 use quatlanes::reference::{self, Hierarchy, Mat4, Quat, Roots, Vec3};

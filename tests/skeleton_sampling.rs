@@ -4,7 +4,7 @@
 //! exactness on random tracks and on the real CesiumMan and Fox animations; bit identity;
 //! every validation error.
 
-mod common;
+use crate::common;
 
 use common::soa::{LENGTHS, Rng, Soa, assert_bit_identical, every_backend, every_backend_and_mode};
 use proptest::prelude::*;

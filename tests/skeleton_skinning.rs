@@ -2,7 +2,7 @@
 //! influences) against the f64 reference on every backend and mode; bit identity across
 //! backends; every validation error; NaN; the candy wrapper; strided streams.
 
-mod common;
+use crate::common;
 
 use common::soa::{LENGTHS, Rng, Soa, assert_bit_identical, every_backend, every_backend_and_mode};
 use proptest::prelude::*;
