@@ -17,7 +17,7 @@
 
 use crate::dispatch::Kernel;
 use crate::lanes::math::{atan2, sin_cos};
-use crate::lanes::{self, Precision, Simd, Vector};
+use crate::lanes::{self, Mask as _, Precision, Simd, Vector};
 use crate::soa::{Quats, QuatsMut, expect_len};
 use crate::{Error, Kernels};
 
@@ -82,36 +82,63 @@ impl Interpolation for Nlerp {
 pub(crate) struct Slerp;
 
 impl Interpolation for Slerp {
-    /// With `c = min(|a·b|, 1) = cos θ` and `u = t` for `t ≤ ½`, `u = 1 − t` above (exact),
-    /// `p = sin(uθ)/sin θ` and `q = sin((1 − u)θ)/sin θ = cos(uθ) − cos θ · p` (the sine
-    /// subtraction formula: one `sin_cos` serves both coefficients, and for `t ∈ [0, 1]` its
-    /// argument stays in `[0, π/4]`); `(ca, cb) = (q, p)` or `(p, q)`. `θ = atan2(sin θ, cos θ)`
-    /// with `sin θ = √((1 − c)(1 + c))`, so `sin(uθ)/sin θ` is a ratio of two consistent
-    /// values and stays accurate down to the smallest angle f32 can tell from zero
-    /// (`sin θ ≥ 3.4e-4` unless it is 0). Where `sin θ = 0` (`a = ±b`, or a dot product ≥ 1
-    /// from non-unit inputs) the coefficients are lerp's `(1 − t, t)`, the limit of slerp.
+    /// For `t ∈ [0, 1]`: the half-angle product form of [`SlerpFast`] with four terms
+    /// ([`EXACT_A`], [`EXACT_B`]: 2.8e-8 from `sin(sθ)/sin θ` in exact arithmetic, so the f32
+    /// roundings dominate) on `c = min(|a·b|, 1)`, so a dot product ≥ 1 gives lerp's
+    /// coefficients. No trigonometry, one square root and one division (the deterministic
+    /// `rsqrt`). Outside `[0, 1]` (extrapolation) and for NaN `t`, lane by lane:
+    /// [`trig_slerp`], exact at any `t`. A vector runs the trigonometric form only when
+    /// one of its lanes needs it, and each lane's result depends only on its own inputs.
     #[inline(always)]
     fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
-        let one = t.splat_like(1.0);
+        let (zero, one) = (t.splat_like(0.0), t.splat_like(1.0));
         let d = dot::<V, P>(a, b);
         let flip = shortest_path_sign(d);
         let c = d.abs().min(one);
-        let sin2 = (one - c) * (one + c);
-        let r = P::rsqrt(sin2);
-        let theta = atan2(sin2 * r, c);
-        let upper = t.splat_like(0.5).lt(t);
-        let u = V::select(upper, one - t, t);
-        let (sin_u, cos_u) = sin_cos(u * theta);
-        let p = sin_u * r;
-        let q = P::mul_add(-c, p, cos_u);
-        // sin²θ is 0 or at least 1.19e-7 for f32 inputs; the threshold only has to catch 0.
-        let parallel = sin2.lt(t.splat_like(1e-12));
-        let p = V::select(parallel, u, p);
-        let q = V::select(parallel, one - u, q);
-        let ca = V::select(upper, p, q);
-        let cb = V::select(upper, q, p);
-        combine::<V, P>(a, ca, b, cb.flip_sign(flip))
+        let poly = half_angle_slerp::<V, P, true>(a, b, t, c, flip);
+        // `0 ≤ t ≤ 1` as two `le`s, false for NaN.
+        let interior = zero.le(t) & t.le(one);
+        if !(!interior).any() {
+            return poly;
+        }
+        let [tx, ty, tz, tw] = trig_slerp::<V, P>(a, b, t, c, flip);
+        let [px, py, pz, pw] = poly;
+        [
+            V::select(interior, px, tx),
+            V::select(interior, py, ty),
+            V::select(interior, pz, tz),
+            V::select(interior, pw, tw),
+        ]
     }
+}
+
+/// Slerp by its trigonometric formula, for any `t` (given `c = min(|a·b|, 1)` and the
+/// shortest-path sign): with `u = t` for `t ≤ ½`, `u = 1 − t` above (exact),
+/// `p = sin(uθ)/sin θ` and `q = sin((1 − u)θ)/sin θ = cos(uθ) − cos θ · p` (the sine
+/// subtraction formula: one `sin_cos` serves both coefficients); `(ca, cb) = (q, p)` or
+/// `(p, q)`. `θ = atan2(sin θ, cos θ)` with `sin θ = √((1 − c)(1 + c))`, so `sin(uθ)/sin θ`
+/// is a ratio of two consistent values and stays accurate down to the smallest angle f32
+/// can tell from zero (`sin θ ≥ 3.4e-4` unless it is 0). Where `sin θ = 0` (`a = ±b`, or a
+/// dot product ≥ 1 from non-unit inputs) the coefficients are lerp's `(1 − t, t)`, the limit
+/// of slerp. Extrapolation keeps `sin_cos`'s accuracy up to `|tθ| ≈ 1e4`.
+#[inline(always)]
+fn trig_slerp<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V, c: V, flip: V) -> [V; 4] {
+    let one = t.splat_like(1.0);
+    let sin2 = (one - c) * (one + c);
+    let r = P::rsqrt(sin2);
+    let theta = atan2(sin2 * r, c);
+    let upper = t.splat_like(0.5).lt(t);
+    let u = V::select(upper, one - t, t);
+    let (sin_u, cos_u) = sin_cos(u * theta);
+    let p = sin_u * r;
+    let q = P::mul_add(-c, p, cos_u);
+    // sin²θ is 0 or at least 1.19e-7 for f32 inputs; the threshold only has to catch 0.
+    let parallel = sin2.lt(t.splat_like(1e-12));
+    let p = V::select(parallel, u, p);
+    let q = V::select(parallel, one - u, q);
+    let ca = V::select(upper, p, q);
+    let cb = V::select(upper, q, p);
+    combine::<V, P>(a, ca, b, cb.flip_sign(flip))
 }
 
 /// Coefficients of Eberly's product form for `f(s, θ) = sin(sθ)/sin θ` on `θ ∈ [0, π/4]`,
@@ -131,12 +158,18 @@ impl Interpolation for Slerp {
 const FAST_A: [f32; 3] = [0.333_473_24, 0.098_018_48, 0.059_999_53];
 const FAST_B: [f32; 3] = [0.333_473_24, 0.390_899_72, 0.568_873_05];
 
-/// The product form above, given `s` and the terms shared by both coefficients:
+/// The same fit with four terms (seven coefficients, `a₁ = b₁`; Lawson on a 301 × 301 grid,
+/// checked after rounding to f32 on 2001 × 2001): 2.84e-8 in exact arithmetic, below the
+/// f32 rounding of the evaluation, for [`Slerp`].
+const EXACT_A: [f32; 4] = [0.333_325_7, 0.100_167_31, 0.045_999_83, 0.036_508_57];
+const EXACT_B: [f32; 4] = [0.333_325_7, 0.400_794_3, 0.407_676_2, 0.655_407_4];
+
+/// The 3-term product form above, given `s` and the terms shared by both coefficients:
 /// `by1 = b₁y`, `by2 = b₂y`, `one_by3 = 1 + b₃y`. For `s = 1` the first factor
 /// `b₁y − a₁(s²y)` is exactly 0 (exactly representable in the fused form too, and then
 /// too small to move `1 +` off 1), so `f(1, θ) = 1` and `f(0, θ) = 0` exactly.
 #[inline(always)]
-fn chebyshev_ratio<V: Vector, P: Precision>(s: V, y: V, by1: V, by2: V, one_by3: V) -> V {
+fn ratio3<V: Vector, P: Precision>(s: V, y: V, by1: V, by2: V, one_by3: V) -> V {
     let one = s.splat_like(1.0);
     let [a1, a2, a3] = FAST_A;
     let sy = s * s * y;
@@ -146,38 +179,71 @@ fn chebyshev_ratio<V: Vector, P: Precision>(s: V, y: V, by1: V, by2: V, one_by3:
     s * f
 }
 
+/// The 4-term form ([`EXACT_A`]), the same way: `by3 = b₃y`, `one_by4 = 1 + b₄y`.
+#[inline(always)]
+fn ratio4<V: Vector, P: Precision>(s: V, y: V, by: [V; 3], one_by4: V) -> V {
+    let one = s.splat_like(1.0);
+    let [a1, a2, a3, a4] = EXACT_A;
+    let [by1, by2, by3] = by;
+    let sy = s * s * y;
+    let f = P::mul_add(-s.splat_like(a4), sy, one_by4);
+    let f = P::mul_add(P::mul_add(-s.splat_like(a3), sy, by3), f, one);
+    let f = P::mul_add(P::mul_add(-s.splat_like(a2), sy, by2), f, one);
+    let f = P::mul_add(P::mul_add(-s.splat_like(a1), sy, by1), f, one);
+    s * f
+}
+
+/// Slerp of `a` and `b` (the shortest-path sign `flip` applied to `b`) at `t ∈ [0, 1]` by
+/// Eberly's half-angle method, `c = |a·b|` (`cos θ`), with the 4-term form if `EXACT`,
+/// the 3-term one otherwise: with `h = (a + b')/|a + b'|` (`= slerp(½)`,
+/// `|a + b'|² = 2 + 2c` for unit inputs), slerp is `slerp(2t; a, h)` for `t ≤ ½` and
+/// `slerp(2t − 1; h, b')` above, on an angle of at most π/4. The result is rewritten in `a`
+/// and `b'` (`h = (a + b')·r`), so no quaternion is selected or built: only the two
+/// coefficients.
+#[inline(always)]
+fn half_angle_slerp<V: Vector, P: Precision, const EXACT: bool>(
+    a: [V; 4],
+    b: [V; 4],
+    t: V,
+    c: V,
+    flip: V,
+) -> [V; 4] {
+    let one = t.splat_like(1.0);
+    let c1 = one + c;
+    let r = P::rsqrt(c1 + c1);
+    // cos(θ/2) = |a + b'|/2 = (1 + c)·r.
+    let y = P::mul_add(-c1, r, one);
+    let lower = t.le(t.splat_like(0.5));
+    let t2 = t + t;
+    let s1 = V::select(lower, t2, t2 - one);
+    let (f0, f1) = if EXACT {
+        let [b1, b2, b3, b4] = EXACT_B;
+        let by = [y * t.splat_like(b1), y * t.splat_like(b2), y * t.splat_like(b3)];
+        let one_by4 = P::mul_add(y, t.splat_like(b4), one);
+        (ratio4::<V, P>(one - s1, y, by, one_by4), ratio4::<V, P>(s1, y, by, one_by4))
+    } else {
+        let [b1, b2, b3] = FAST_B;
+        let (by1, by2) = (y * t.splat_like(b1), y * t.splat_like(b2));
+        let one_by3 = P::mul_add(y, t.splat_like(b3), one);
+        (ratio3::<V, P>(one - s1, y, by1, by2, one_by3), ratio3::<V, P>(s1, y, by1, by2, one_by3))
+    };
+    let (f0r, f1r) = (f0 * r, f1 * r);
+    let ca = V::select(lower, f0 + f1r, f0r);
+    let cb = V::select(lower, f1r, f0r + f1);
+    combine::<V, P>(a, ca, b, cb.flip_sign(flip))
+}
+
 #[derive(Clone, Copy)]
 pub(crate) struct SlerpFast;
 
 impl Interpolation for SlerpFast {
-    /// Halves the angle first, as Eberly suggests: with `h = (a + b')/|a + b'|`
-    /// (`= slerp(½)`, `|a + b'|² = 2 + 2c` for unit inputs, `c = |a·b|`), slerp is
-    /// `slerp(2t; a, h)` for `t ≤ ½` and `slerp(2t − 1; h, b')` above, on an angle of at
-    /// most π/4 where a degree-3 polynomial suffices. The result is rewritten in `a` and
-    /// `b'` (`h = (a + b')·r`), so no quaternion is selected or built: only the two
-    /// coefficients.
+    /// [`half_angle_slerp`] with the 3-term fit, on `c = |a·b|` as it is (non-unit inputs
+    /// are blended as they are).
     #[inline(always)]
     fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
-        let one = t.splat_like(1.0);
         let d = dot::<V, P>(a, b);
         let flip = shortest_path_sign(d);
-        let c1 = one + d.abs();
-        let r = P::rsqrt(c1 + c1);
-        // cos(θ/2) = |a + b'|/2 = (1 + c)·r.
-        let y = P::mul_add(-c1, r, one);
-        let [b1, b2, b3] = FAST_B;
-        let by1 = y * t.splat_like(b1);
-        let by2 = y * t.splat_like(b2);
-        let one_by3 = P::mul_add(y, t.splat_like(b3), one);
-        let lower = t.le(t.splat_like(0.5));
-        let t2 = t + t;
-        let s1 = V::select(lower, t2, t2 - one);
-        let f0 = chebyshev_ratio::<V, P>(one - s1, y, by1, by2, one_by3);
-        let f1 = chebyshev_ratio::<V, P>(s1, y, by1, by2, one_by3);
-        let (f0r, f1r) = (f0 * r, f1 * r);
-        let ca = V::select(lower, f0 + f1r, f0r);
-        let cb = V::select(lower, f1r, f0r + f1);
-        combine::<V, P>(a, ca, b, cb.flip_sign(flip))
+        half_angle_slerp::<V, P, false>(a, b, t, d.abs(), flip)
     }
 }
 
@@ -339,10 +405,15 @@ impl Kernels {
     /// shortest-path sign of `b[i]` and `θ` the 4D angle between `a[i]` and `b'`,
     /// `out[i] = (sin((1 − t)θ)·a[i] + sin(tθ)·b') / sin θ`.
     ///
-    /// - Safe near parallel: the two ratios are computed as `sin(uθ)/sin θ` with `θ` from
-    ///   `atan2` of the same `sin θ`, which stays accurate for the smallest nonzero angle; for
-    ///   `sin θ = 0` (`b = ±a`) the coefficients are `(1 − t, t)`, the limit, so `b = −a`
-    ///   gives `a` (q and −q are one rotation).
+    /// - Method for `t ∈ [0, 1]`: [`Kernels::quat_slerp_fast`]'s, the angle halved and then
+    ///   Eberly's product form for `sin(sθ)/sin θ`, here with four terms whose seven
+    ///   coefficients are fitted to 2.8e-8 in exact arithmetic (below the f32 roundings of
+    ///   the evaluation): no trigonometry, one `1/√x`. For `t` outside `[0, 1]` (or NaN), lane
+    ///   by lane, the trigonometric formula: `sin(uθ)/sin θ` with `θ` from `atan2` of the
+    ///   same `sin θ` and the crate's `sin_cos`.
+    /// - Safe near parallel: both methods stay accurate down to the smallest nonzero angle;
+    ///   for `b = ±a` the coefficients are `(1 − t, t)` (the limit; within rounding of it for
+    ///   `t ∈ [0, 1]`), so `b = −a` gives `a` (q and −q are one rotation).
     /// - Endpoints: exactly `a` at `t = 0` and exactly `b'` at `t = 1` (up to the sign of
     ///   zero components).
     /// - `t` outside `[0, 1]` extrapolates along the great circle (the formula above for any
