@@ -15,12 +15,13 @@ use crate::common;
 use common::catalogue::{EULER_KERNELS, entries, euler_run};
 use common::soa::{Rng, canonical_bits, every_backend, every_backend_and_mode};
 use quatlanes::skeleton::{
-    CrowdLocalToModelJob, DqsJob, DualQuatPaletteJob, LbsJob, LocalToModelJob, NO_PARENT,
-    PaletteDualQuat, PaletteMatrix, Skeleton, SkinningPaletteJob, Strided, StridedMut,
+    ClipBuf, CrowdLocalToModelJob, CrowdSamplingJob, DqsJob, DualQuatPaletteJob, Interpolation,
+    LbsJob, LocalToModelJob, NO_PARENT, PaletteDualQuat, PaletteMatrix, Skeleton,
+    SkinningPaletteJob, Strided, StridedMut,
 };
 use quatlanes::{
-    AffinesMut, Backend, EulerOrder, Kernels, Mode, QuatBuf, Quats, QuatsMut, Trs, Vec3Buf, Vec3s,
-    Vec3sMut,
+    AffinesMut, Backend, EulerOrder, Kernels, Mode, QuatBuf, Quats, QuatsMut, Trs, TrsMut, Vec3Buf,
+    Vec3s, Vec3sMut,
 };
 
 /// Empty, every remainder 1..7 (a partial chunk alone), 4 + 7 and 8 + 3 (full chunks then a
@@ -420,6 +421,36 @@ fn palette_jobs_on_every_backend() {
                 None => want = Some(bits),
                 Some(w) => assert_eq!(&bits, w, "palettes on {k:?}, {p} entries"),
             }
+        }
+    }
+}
+
+/// The crowd sampling job, whose tile goes through `transpose_block` (in registers on SSE2
+/// and AVX2): 11 joints (a full 8-lane chunk and a tail) × 9 characters (a full chunk of
+/// characters and one more), every backend and mode against the scalar backend's bits.
+#[test]
+fn crowd_sampling_on_every_backend_and_tail() {
+    let mut rng = Rng(9);
+    let (joints, chars) = (11, 9);
+    let keys = [pose(&mut rng, joints), pose(&mut rng, joints)];
+    let clip =
+        ClipBuf::from_poses(&[0.0, 1.0], &[trs(&keys[0]), trs(&keys[1])], Interpolation::Linear)
+            .unwrap();
+    let times: Vec<f32> = (0..chars).map(|c| c as f32 / 8.0).collect();
+    let run = |k: Kernels| {
+        let mut out: Vec<Vec<f32>> = (0..10).map(|_| sentinel(joints * chars)).collect();
+        let [a, b, c, d, e, f, g, h, i, j] = &mut out[..] else { unreachable!() };
+        let view = TrsMut::new(a, b, c, d, e, f, g, h, i, j).unwrap();
+        CrowdSamplingJob::new(clip.view(), &times, view).run_with(k).unwrap();
+        out
+    };
+    let want = run(scalar());
+    written(&want, "crowd sampling");
+    for k in every_backend_and_mode() {
+        let got = run(k);
+        written(&got, &format!("crowd sampling on {k:?}"));
+        if k.precision() == Mode::Deterministic {
+            same_bits(&got, &want, &format!("crowd sampling on {k:?}"));
         }
     }
 }

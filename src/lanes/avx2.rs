@@ -227,6 +227,22 @@ impl Simd for Avx2 {
         skin::gather_dual_quats(self, palette, joints)
     }
     #[inline(always)]
+    fn transpose_block(self, src: &[f32], dst: &mut [f32]) {
+        if src.len() < 64 || dst.len() < 64 {
+            // Short slices (the crate passes whole blocks): the default's moves.
+            return super::transpose_block_by_floats(8, src, dst);
+        }
+        let mut r = [avx!(_mm256_setzero_ps()); 8];
+        for (i, r) in r.iter_mut().enumerate() {
+            // `src` holds at least 64 floats, so row `i < 8` (floats 8i..8i + 8) is inside it.
+            *r = avx!(_mm256_loadu_ps(src.as_ptr().add(8 * i)));
+        }
+        for (j, v) in skin::transpose_8x8(r).into_iter().enumerate() {
+            // `dst` holds at least 64 floats, so row `j < 8` is inside it.
+            avx!(_mm256_storeu_ps(dst.as_mut_ptr().add(8 * j), v.0));
+        }
+    }
+    #[inline(always)]
     fn vectorize<W: WithSimd>(self, w: W) -> W::Output {
         #[target_feature(enable = "avx,avx2,fma")]
         fn run<W: WithSimd>(s: Avx2, w: W) -> W::Output {

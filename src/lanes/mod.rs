@@ -182,6 +182,15 @@ pub(crate) trait Simd: Copy {
         skin::gather_dual_quats_lanewise(self, palette, joints)
     }
 
+    /// The transpose of a `LANES × LANES` block of floats, row-major:
+    /// `dst[j · LANES + i] = src[i · LANES + j]` for `i, j < LANES`. Entries of a short `src`
+    /// read as 0; `dst` gets as many as it holds. Backends with a shuffle network do it in
+    /// registers (SSE2 4×4, AVX2 8×8); this default moves one float at a time.
+    #[inline(always)]
+    fn transpose_block(self, src: &[f32], dst: &mut [f32]) {
+        transpose_block_by_floats(Self::LANES, src, dst);
+    }
+
     /// Loads up to `LANES` values, padding with zeros (the last, partial chunk).
     #[inline(always)]
     fn load_partial(self, src: &[f32]) -> Self::V {
@@ -199,6 +208,16 @@ pub(crate) trait Simd: Copy {
         self.store(v, &mut buf);
         for (d, b) in dst.iter_mut().zip(&buf).take(Self::LANES) {
             *d = *b;
+        }
+    }
+}
+
+/// [`Simd::transpose_block`] for an `l × l` block, one float at a time.
+#[inline(always)]
+fn transpose_block_by_floats(l: usize, src: &[f32], dst: &mut [f32]) {
+    for (j, row) in dst.chunks_mut(l).take(l).enumerate() {
+        for (i, d) in row.iter_mut().enumerate() {
+            *d = src.get(i * l + j).copied().unwrap_or(0.0);
         }
     }
 }

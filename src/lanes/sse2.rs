@@ -186,6 +186,26 @@ impl Simd for Sse2 {
         }
     }
     #[inline(always)]
+    fn transpose_block(self, src: &[f32], dst: &mut [f32]) {
+        if src.len() < 16 || dst.len() < 16 {
+            // Short slices (the crate passes whole blocks): the default's moves.
+            return super::transpose_block_by_floats(4, src, dst);
+        }
+        sse!({
+            // `src` and `dst` hold at least 16 floats: rows 0..4 of 4 floats are inside.
+            let p = src.as_ptr();
+            let (r0, r1) = (_mm_loadu_ps(p), _mm_loadu_ps(p.add(4)));
+            let (r2, r3) = (_mm_loadu_ps(p.add(8)), _mm_loadu_ps(p.add(12)));
+            let (t0, t1) = (_mm_unpacklo_ps(r0, r1), _mm_unpackhi_ps(r0, r1));
+            let (t2, t3) = (_mm_unpacklo_ps(r2, r3), _mm_unpackhi_ps(r2, r3));
+            let q = dst.as_mut_ptr();
+            _mm_storeu_ps(q, _mm_movelh_ps(t0, t2));
+            _mm_storeu_ps(q.add(4), _mm_movehl_ps(t2, t0));
+            _mm_storeu_ps(q.add(8), _mm_movelh_ps(t1, t3));
+            _mm_storeu_ps(q.add(12), _mm_movehl_ps(t3, t1));
+        })
+    }
+    #[inline(always)]
     fn vectorize<W: WithSimd>(self, w: W) -> W::Output {
         #[target_feature(enable = "sse2")]
         fn run<W: WithSimd>(s: Sse2, w: W) -> W::Output {

@@ -196,7 +196,8 @@ impl<'a> SamplingJob<'a> {
 ///
 /// Each character's result is bit for bit what [`SamplingJob`] gives for it. Characters are
 /// sampled a vector's worth at a time, SIMD over joints, into a small tile in cache (16
-/// joints × 16 characters with AVX-512), which is then transposed into the output.
+/// joints × 16 characters with AVX-512), which is then transposed into the output in
+/// registers (SSE2, AVX2) or float by float.
 ///
 /// # Errors (from [`validate`](Self::validate), before anything is written)
 /// - [`Error::LengthMismatch`] if `output` does not hold `clip.joints() · times.len()`
@@ -300,15 +301,12 @@ impl Kernel for Crowd<'_> {
         let Crowd { clip, times, wrap, rotation, mut out } = self;
         let lanes = S::LANES;
         let (joints, chars) = (clip.joints(), times.len());
-        // Tile layout: character `ch`'s component `c` for the tile's joints starts at
-        // `ch · stride + c · lanes`; so one joint's component for all characters is the
-        // stride-`stride` sequence from `c · lanes + jj`, read with one gather.
-        let stride = 10 * lanes;
+        // Tile layout: one `lanes × lanes` block per component, row `ch` (a character) holding
+        // that component for the tile's joints; its transpose has one row per joint, the
+        // characters side by side, as the joint-major output wants them.
+        let block = lanes * lanes;
         let mut tile = [0.0f32; TILE];
-        let mut idx = [0u32; MAX_LANES];
-        for (ch, i) in idx.iter_mut().enumerate().take(lanes) {
-            *i = (ch * stride) as u32;
-        }
+        let mut columns = [0.0f32; MAX_LANES * MAX_LANES];
         let mut segments = [Segment::default(); MAX_LANES];
         let mut c0 = 0;
         while c0 < chars {
@@ -322,15 +320,16 @@ impl Kernel for Crowd<'_> {
                 for (ch, seg) in segments.iter().enumerate().take(nc) {
                     let r = sample_chunk::<S, P>(s, &clip, seg, rotation, j0, nj);
                     for (c, v) in r.into_iter().enumerate() {
-                        s.store(v, tile.get_mut(ch * stride + c * lanes..).unwrap_or_default());
+                        s.store(v, tile.get_mut(c * block + ch * lanes..).unwrap_or_default());
                     }
                 }
+                // Rows `ch ≥ nc` of a block hold an earlier chunk's characters (or zeros):
+                // they land in lanes that are not stored.
                 for (c, o) in out.iter_mut().enumerate() {
+                    let rows = tile.get(c * block..(c + 1) * block).unwrap_or_default();
+                    s.transpose_block(rows, &mut columns);
                     for jj in 0..nj {
-                        let v = s.gather(
-                            tile.get(c * lanes + jj..).unwrap_or_default(),
-                            idx.get(..nc).unwrap_or_default(),
-                        );
+                        let v = s.load(columns.get(jj * lanes..).unwrap_or_default());
                         let at = (j0 + jj) * chars + c0;
                         let o = o.get_mut(at..at + nc).unwrap_or_default();
                         if nc == lanes { s.store(v, o) } else { s.store_partial(v, o) }

@@ -128,7 +128,7 @@ fn transpose_in_lanes(r: [__m256; 4]) -> [__m256; 4] {
 
 /// Rows `r[v]` (vertex `v`, 8 entries) to columns (entry `c` of every vertex): 24 shuffles.
 #[inline(always)]
-fn transpose_8x8(r: [__m256; 8]) -> [F32x8; 8] {
+pub(super) fn transpose_8x8(r: [__m256; 8]) -> [F32x8; 8] {
     let a = transpose_in_lanes([r[0], r[1], r[2], r[3]]);
     let b = transpose_in_lanes([r[4], r[5], r[6], r[7]]);
     let mut out = [F32x8(avx!(_mm256_setzero_ps())); 8];
