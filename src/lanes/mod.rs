@@ -183,12 +183,21 @@ pub(crate) trait Simd: Copy {
     }
 
     /// The transpose of a `LANES × LANES` block of floats, row-major:
-    /// `dst[j · LANES + i] = src[i · LANES + j]` for `i, j < LANES`. Entries of a short `src`
-    /// read as 0; `dst` gets as many as it holds. Backends with a shuffle network do it in
-    /// registers (SSE2 4×4, AVX2 8×8); this default moves one float at a time.
+    /// `dst[j · LANES + i] = src[i · LANES + j]` for `i, j < LANES` (the crate passes whole
+    /// blocks; a short `src` or `dst` is read and written only within its length). SSE2 and
+    /// AVX2 shuffle in registers; this default gathers each output row with a stride of
+    /// `LANES` ([`Simd::gather`]: hardware gathers on AVX-512, lane by lane elsewhere).
     #[inline(always)]
     fn transpose_block(self, src: &[f32], dst: &mut [f32]) {
-        transpose_block_by_floats(Self::LANES, src, dst);
+        let l = Self::LANES;
+        let mut idx = [0u32; MAX_LANES];
+        for (i, x) in idx.iter_mut().enumerate().take(l) {
+            *x = (i * l) as u32;
+        }
+        for (j, row) in dst.chunks_mut(l).take(l).enumerate() {
+            let v = self.gather(src.get(j..).unwrap_or_default(), idx.get(..l).unwrap_or_default());
+            self.store(v, row);
+        }
     }
 
     /// Loads up to `LANES` values, padding with zeros (the last, partial chunk).
@@ -212,7 +221,8 @@ pub(crate) trait Simd: Copy {
     }
 }
 
-/// [`Simd::transpose_block`] for an `l × l` block, one float at a time.
+/// [`Simd::transpose_block`] for an `l × l` block, one float at a time (entries past the end
+/// of `src` read as 0): the specialised backends' path for short slices.
 #[inline(always)]
 fn transpose_block_by_floats(l: usize, src: &[f32], dst: &mut [f32]) {
     for (j, row) in dst.chunks_mut(l).take(l).enumerate() {

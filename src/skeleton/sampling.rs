@@ -197,7 +197,7 @@ impl<'a> SamplingJob<'a> {
 /// Each character's result is bit for bit what [`SamplingJob`] gives for it. Characters are
 /// sampled a vector's worth at a time, SIMD over joints, into a small tile in cache (16
 /// joints × 16 characters with AVX-512), which is then transposed into the output in
-/// registers (SSE2, AVX2) or float by float.
+/// registers (SSE2, AVX2) or by strided gathers.
 ///
 /// # Errors (from [`validate`](Self::validate), before anything is written)
 /// - [`Error::LengthMismatch`] if `output` does not hold `clip.joints() · times.len()`
