@@ -229,7 +229,7 @@ impl Simd for Avx2 {
     #[inline(always)]
     fn transpose_block(self, src: &[f32], dst: &mut [f32]) {
         if src.len() < 64 || dst.len() < 64 {
-            // Short slices (the crate passes whole blocks): the default's moves.
+            // Short slices (the crate passes whole blocks): float by float.
             return super::transpose_block_by_floats(8, src, dst);
         }
         let mut r = [avx!(_mm256_setzero_ps()); 8];

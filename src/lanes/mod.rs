@@ -194,9 +194,9 @@ pub(crate) trait Simd: Copy {
         for (i, x) in idx.iter_mut().enumerate().take(l) {
             *x = (i * l) as u32;
         }
+        let idx = idx.get(..l).unwrap_or_default();
         for (j, row) in dst.chunks_mut(l).take(l).enumerate() {
-            let v = self.gather(src.get(j..).unwrap_or_default(), idx.get(..l).unwrap_or_default());
-            self.store(v, row);
+            self.store(self.gather(src.get(j..).unwrap_or_default(), idx), row);
         }
     }
 

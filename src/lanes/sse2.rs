@@ -188,7 +188,7 @@ impl Simd for Sse2 {
     #[inline(always)]
     fn transpose_block(self, src: &[f32], dst: &mut [f32]) {
         if src.len() < 16 || dst.len() < 16 {
-            // Short slices (the crate passes whole blocks): the default's moves.
+            // Short slices (the crate passes whole blocks): float by float.
             return super::transpose_block_by_floats(4, src, dst);
         }
         sse!({
