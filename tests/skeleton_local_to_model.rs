@@ -356,3 +356,57 @@ fn level_order_is_detected_and_computed() {
         &mut [],
     );
 }
+
+/// Parents within `reach` joints before each joint (a root where `reach` allows none or the
+/// draw says so): with a small reach most parents lie in the chunk just before, which the job
+/// reads from registers; with a large one they come from memory, and chunks mix both.
+fn near_parents(codes: &[u16], reach: usize) -> Vec<u16> {
+    codes
+        .iter()
+        .enumerate()
+        .map(|(j, c)| {
+            let back = 1 + usize::from(*c) % reach;
+            if j == 0 || c % 17 == 0 || back > j { NO_PARENT } else { (j - back) as u16 }
+        })
+        .collect()
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+    /// Every backend against the f64 reference, and bit for bit against the scalar backend,
+    /// on random hierarchies whose parents lie at most `reach` joints back, over a random
+    /// sub-range (cleared to NaN) after a full update.
+    #[test]
+    fn near_and_far_parents_match_the_reference(
+        codes in proptest::collection::vec(proptest::prelude::any::<u16>(), 1..120),
+        reach in 1usize..70,
+        seed in proptest::prelude::any::<u64>(),
+        cut in (0.0f64..1.0, 0.0f64..1.0),
+    ) {
+        let parents = near_parents(&codes, reach);
+        let n = parents.len();
+        let sk = Skeleton::new(&parents).unwrap();
+        let pose = random_pose(&mut Rng(seed), n);
+        let want = reference_models(&parents, &pose);
+        let scalar = run_single(Kernels::with_backend(quatlanes::Backend::Scalar).unwrap(), &sk, &pose);
+        let (a, b) = ((cut.0 * n as f64) as usize, (cut.1 * n as f64) as usize);
+        let (from, to) = (a.min(b), a.max(b));
+        for k in every_backend_and_mode() {
+            let mut got = run_single(k, &sk, &pose);
+            let e = max_error(&got, &want);
+            proptest::prop_assert!(e < 2e-5, "{:?}: {:e}", k, e);
+            if k.precision() == quatlanes::Mode::Deterministic {
+                assert_bit_identical(&got, &scalar, &format!("{k:?}"));
+            }
+            let before = got.clone();
+            for c in got.c.iter_mut() {
+                c[from..to].fill(f32::NAN);
+            }
+            let mut job = LocalToModelJob::new(&sk, trs(&pose), got.affines_mut());
+            (job.from, job.to) = (from, to);
+            job.run_with(k).unwrap();
+            assert_bit_identical(&got, &before, &format!("{k:?} {from}..{to}"));
+        }
+    }
+}

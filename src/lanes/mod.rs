@@ -284,6 +284,41 @@ pub(crate) fn map<S: Simd, const I: usize, const O: usize>(
     }
 }
 
+/// `models[j] = models[parents[j]] · models[j]` (3×4 affines, SoA: twelve component
+/// slices) for `j` in `from..to` in order, skipping joints whose parent is `u16::MAX`
+/// (roots) or not before `j`; the product is `affine_mul`'s, in scalar f32. The
+/// one-character local-to-model's second pass: its joints are checked once here, so the
+/// loop reads and writes without a bounds check per component. Joints past the shortest
+/// slice are not touched.
+#[inline(always)]
+pub(crate) fn chain_affines<P: Precision>(
+    models: &mut [&mut [f32]; 12],
+    parents: &[u16],
+    from: usize,
+    to: usize,
+) {
+    let n = models.iter().map(|m| m.len()).min().unwrap_or(0).min(parents.len()).min(to);
+    let ptr = models.each_mut().map(|m| m.as_mut_ptr());
+    for j in from..n {
+        // SAFETY: `j < n ≤ parents.len()`.
+        let p = usize::from(unsafe { *parents.get_unchecked(j) });
+        if p >= j {
+            continue;
+        }
+        let mut parent = [0.0f32; 12];
+        let mut local = [0.0f32; 12];
+        for ((a, b), m) in parent.iter_mut().zip(local.iter_mut()).zip(ptr) {
+            // SAFETY: `p < j < n`, and every slice holds at least `n` floats.
+            (*a, *b) = unsafe { (*m.add(p), *m.add(j)) };
+        }
+        let model = crate::kernels::algebra::affine_mul::<f32, P>(parent, local);
+        for (m, v) in ptr.iter().zip(model) {
+            // SAFETY: as above; `j` is written through the slice's own pointer only.
+            unsafe { *m.add(j) = v };
+        }
+    }
+}
+
 /// Like [`map`], with one more output per element: a flag from the kernel's mask (for
 /// example "at gimbal lock"), written to `flags`.
 #[inline(always)]

@@ -14,10 +14,10 @@ pub const MAX_JOINTS: usize = u16::MAX as usize;
 /// Joints are numbered `0..len()`; `parents[j]` is `j`'s parent or [`NO_PARENT`]. Every parent
 /// comes before its children. Several roots are allowed.
 ///
-/// Layout for SIMD: local-to-model processes runs of consecutive joints whose parents all lie
-/// before the run, so joints at the same depth are computed side by side. A skeleton in
-/// *level order* (sorted by depth, as [`Skeleton::level_order`] gives) runs at full SIMD
-/// width; any other parents-first order is still correct, with shorter runs.
+/// Any parents-first order runs at the same speed: local-to-model computes every joint's
+/// local transform with SIMD across the joints, then walks the joints in order. *Level order*
+/// (sorted by depth, as [`Skeleton::level_order`] gives; [`Skeleton::levels`] detects it)
+/// puts the independent joints of one depth side by side, for callers who batch by level.
 #[derive(Clone, Copy, Debug)]
 pub struct Skeleton<'a> {
     parents: &'a [u16],
@@ -93,9 +93,8 @@ impl<'a> Skeleton<'a> {
     }
 
     /// The permutation that sorts `parents` into level order, stable within a level:
-    /// `order[new] = old`. Remap joint data with it once at load time to give local-to-model
-    /// its full SIMD width; the parents of the reordered skeleton are
-    /// `inverse[parents[order[new]]]`.
+    /// `order[new] = old`. Remap joint data with it once at load time; the parents of the
+    /// reordered skeleton are `inverse[parents[order[new]]]`.
     #[cfg(feature = "alloc")]
     pub fn level_order(&self) -> alloc::vec::Vec<u16> {
         let n = self.parents.len();

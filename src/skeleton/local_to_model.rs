@@ -4,7 +4,7 @@
 use super::Skeleton;
 use crate::dispatch::Kernel;
 use crate::kernels::algebra::{affine_mul, trs_to_affine};
-use crate::lanes::{self, MAX_LANES, Precision, Simd, Vector};
+use crate::lanes::{self, Precision, Simd};
 use crate::soa::{AffinesMut, Trs, expect_len};
 use crate::{Error, Kernels};
 
@@ -18,6 +18,14 @@ use crate::{Error, Kernels};
 /// # Errors (from [`validate`](Self::validate), before anything is written)
 /// - [`Error::LengthMismatch`] if `locals` or `models` does not have one element per joint;
 /// - [`Error::InvalidArgument`] if `from > to` or `to > skeleton.len()`.
+///
+/// Method: two passes over `from..to`. First `T·R·S` → 3×4 for every joint, SIMD across the
+/// joints, written to `models`; then the hierarchy in joint order, each non-root model
+/// multiplied in place by its parent's in scalar f32 (the same formula and operation order
+/// on every backend, so the deterministic mode gives the same bits everywhere). The second
+/// pass reads a parent that was usually just written straight from the store; SIMD across
+/// the joints of a depth level instead had to gather the parents, and cost more than it
+/// saved (see the README's performance notes).
 ///
 /// Rotations are used as given (not normalised); NaN in a joint's pose reaches the joint and
 /// its descendants only. Error bound against the f64 reference: ≤ 2e-6 relative to the
@@ -79,81 +87,20 @@ impl Kernel for Single<'_> {
     fn run<S: Simd, P: Precision>(self, s: S) {
         let Single { parents, job } = self;
         let (from, to) = (job.from, job.to);
-        let locals = job.locals.c;
         let mut models = job.models.c;
-        let lanes = S::LANES;
-        let mut idx = [0u32; MAX_LANES];
-        let mut root = [0.0f32; MAX_LANES];
-        let mut j = from;
-        while j < to {
-            // The run: consecutive joints whose parents are all before `j`, so already done.
-            let limit = if to - j < lanes { to } else { j + lanes };
-            let mut end = j;
-            // Whether the parents are consecutive joints (siblings' parents in level order
-            // usually are): then they are loaded, not gathered.
-            let first = parents.get(j).copied().unwrap_or(super::NO_PARENT);
-            let mut consecutive = first != super::NO_PARENT;
-            // `limit - j ≤ lanes ≤ MAX_LANES`, so the zip stops at `limit`, not earlier.
-            for (i, r) in idx.iter_mut().zip(root.iter_mut()).take(limit - j) {
-                let p = parents.get(end).copied().unwrap_or(super::NO_PARENT);
-                let k = end - j;
-                if p == super::NO_PARENT {
-                    (*i, *r) = (0, 1.0);
-                    consecutive = false;
-                } else if usize::from(p) < j {
-                    (*i, *r) = (u32::from(p), 0.0);
-                    consecutive &= usize::from(p) == usize::from(first) + k;
-                } else {
-                    break;
-                }
-                end += 1;
-            }
-            let contiguous_parents = consecutive.then_some(usize::from(first));
-            run_chunk::<S, P>(s, &locals, &mut models, j, end, &idx, &root, contiguous_parents);
-            j = end;
-        }
-    }
-}
-
-/// Joints `j..end` (at most one vector's worth, parents all before `j`): local affine from
-/// TRS, times the gathered parent model, or the local itself for roots.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn run_chunk<S: Simd, P: Precision>(
-    s: S,
-    locals: &[&[f32]; 10],
-    models: &mut [&mut [f32]; 12],
-    j: usize,
-    end: usize,
-    idx: &[u32; MAX_LANES],
-    root: &[f32; MAX_LANES],
-    contiguous_parents: Option<usize>,
-) {
-    let full = end - j == S::LANES;
-    let mut trs = [s.splat(0.0); 10];
-    for (v, x) in trs.iter_mut().zip(locals.iter()) {
-        let x = x.get(j..end).unwrap_or_default();
-        *v = if full { s.load(x) } else { s.load_partial(x) };
-    }
-    let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = trs;
-    let local = trs_to_affine([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz]);
-    let mut parent = [s.splat(0.0); 12];
-    for (v, m) in parent.iter_mut().zip(models.iter()) {
-        // Either way the same values arrive, so the results are the same bits.
-        *v = match contiguous_parents {
-            Some(p) => {
-                let m = m.get(p..p + (end - j)).unwrap_or_default();
-                if full { s.load(m) } else { s.load_partial(m) }
-            }
-            None => s.gather(m, idx),
-        };
-    }
-    let model = affine_mul::<S::V, P>(parent, local);
-    let is_root = s.load(root).eq(s.splat(1.0));
-    for ((m, o), l) in models.iter_mut().zip(model).zip(local) {
-        let o = S::V::select(is_root, l, o);
-        let m = m.get_mut(j..end).unwrap_or_default();
-        if full { s.store(o, m) } else { s.store_partial(o, m) }
+        // Pass 1: every joint's local affine, SIMD across the joints, into `models`.
+        let locals = job.locals.c.map(|x| x.get(from..to).unwrap_or_default());
+        lanes::map(
+            s,
+            locals,
+            models.each_mut().map(|m| m.get_mut(from..to).unwrap_or_default()),
+            #[inline(always)]
+            |[tx, ty, tz, rx, ry, rz, rw, sx, sy, sz]| {
+                trs_to_affine([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz])
+            },
+        );
+        // Pass 2: down the hierarchy, one joint at a time, `model = parent model · local`.
+        lanes::chain_affines::<P>(&mut models, parents, from, to);
     }
 }
 
