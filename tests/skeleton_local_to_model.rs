@@ -23,7 +23,7 @@ fn level_ordered_parents(rng: &mut Rng, n: usize) -> Vec<u16> {
 }
 
 /// `chains` chains of equal length side by side, in level order: every level's parents are
-/// consecutive joints of the level above (the loaded rather than gathered path).
+/// consecutive joints of the level above.
 fn parallel_chains(chains: usize, length: usize) -> Vec<u16> {
     let mut parents = vec![NO_PARENT; chains];
     for level in 1..length {
@@ -124,7 +124,7 @@ fn matches_the_reference_on_every_backend() {
 }
 
 #[test]
-fn consecutive_parents_take_the_loaded_path_and_match() {
+fn parallel_chains_match_the_reference_and_scalar() {
     let mut rng = Rng(4);
     for (chains, length) in [(16, 4), (20, 5), (3, 30), (33, 3)] {
         let parents = parallel_chains(chains, length);
@@ -358,8 +358,7 @@ fn level_order_is_detected_and_computed() {
 }
 
 /// Parents within `reach` joints before each joint (a root where `reach` allows none or the
-/// draw says so): with a small reach most parents lie in the chunk just before, which the job
-/// reads from registers; with a large one they come from memory, and chunks mix both.
+/// draw says so): from chains (reach 1) to bushy hierarchies whose parents lie far back.
 fn near_parents(codes: &[u16], reach: usize) -> Vec<u16> {
     codes
         .iter()

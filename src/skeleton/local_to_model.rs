@@ -22,10 +22,9 @@ use crate::{Error, Kernels};
 /// Method: two passes over `from..to`. First `T·R·S` → 3×4 for every joint, SIMD across the
 /// joints, written to `models`; then the hierarchy in joint order, each non-root model
 /// multiplied in place by its parent's in scalar f32 (the same formula and operation order
-/// on every backend, so the deterministic mode gives the same bits everywhere). The second
-/// pass reads a parent that was usually just written straight from the store; SIMD across
-/// the joints of a depth level instead had to gather the parents, and cost more than it
-/// saved (see the README's performance notes).
+/// on every backend, so the deterministic mode gives the same bits everywhere). SIMD across
+/// the joints of a depth level, which has to gather the parents, measured slower (see the
+/// README's performance notes).
 ///
 /// Rotations are used as given (not normalised); NaN in a joint's pose reaches the joint and
 /// its descendants only. Error bound against the f64 reference: ≤ 2e-6 relative to the
