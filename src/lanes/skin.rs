@@ -68,6 +68,21 @@ impl<const C: usize> Lanes<C> {
     }
 }
 
+/// The byte offset `min(j, last) << SHIFT` of the record of joint index `*j`, computed in a
+/// scalar register (SHIFT: 6 for a [`PaletteMatrix`], 5 for a [`PaletteDualQuat`]).
+///
+/// The wide backends address one record per lane. Left to itself the compiler vectorises the
+/// sixteen offsets and then extracts them lane by lane (two uops each, on the ports the
+/// transposes need); computed in a vector register and stored, their narrow reloads wait on
+/// the wide store. A volatile read of each index cannot be merged, so the offset stays a
+/// load, a compare and a shift on the integer units.
+#[inline(always)]
+pub(super) fn record_offset<const SHIFT: u32>(j: &u16, last: u32) -> usize {
+    // SAFETY: `j` is a reference, so it is valid, aligned and initialised for this read.
+    let j = unsafe { core::ptr::read_volatile(j) };
+    (u32::from(j).min(last) << SHIFT) as usize
+}
+
 /// The lane-by-lane form of [`Simd::blend_matrices`]: each lane's blend in scalar `f32` in
 /// slot order (`acc = w₀·M₀`, then `acc = P::mul_add(w_k, M_k, acc)`), the same operations
 /// as a vector backend does per lane, so the same bits in [`Exact`](super::Exact).

@@ -5,6 +5,7 @@
 //! indices and weights, so a vertex's result never depends on its position in the batch.
 
 use super::{Avx2, F32x8};
+use crate::lanes::skin::record_offset;
 use crate::lanes::{PaletteDualQuat, PaletteMatrix, Precision, Simd};
 use core::arch::x86_64::*;
 
@@ -22,8 +23,8 @@ const ZERO_WEIGHTS: [f32; 8] = [0.0; 8];
 /// The byte offsets `record_size · min(j, last)` of one slot's eight lanes (lanes without
 /// an index: joint 0).
 #[inline(always)]
-fn offsets<const SHIFT: i32>(joints: &[u16], last: usize) -> [u32; 8] {
-    let last = last.min(usize::from(u16::MAX)) as i32;
+fn offsets<const SHIFT: u32>(joints: &[u16], last: usize) -> [usize; 8] {
+    let last = last.min(usize::from(u16::MAX)) as u32;
     let mut staged = [0u16; 8];
     let j = match joints.first_chunk::<8>() {
         Some(j) => j,
@@ -32,16 +33,7 @@ fn offsets<const SHIFT: i32>(joints: &[u16], last: usize) -> [u32; 8] {
             &staged
         }
     };
-    let mut off = [0u32; 8];
-    avx!({
-        // `j` is 8 u16s (16 bytes) for the unaligned load; `off` has room for 8 u32s.
-        let i = _mm256_cvtepu16_epi32(_mm_loadu_si128(j.as_ptr().cast()));
-        let i = _mm256_min_epu32(i, _mm256_set1_epi32(last));
-        _mm256_storeu_si256(off.as_mut_ptr().cast(), _mm256_slli_epi32::<SHIFT>(i));
-    });
-    // Read back with scalar loads: left to itself the compiler extracts the offsets from the
-    // vector register (two uops each, on the shuffle port).
-    core::hint::black_box(off)
+    j.each_ref().map(|j| record_offset::<SHIFT>(j, last))
 }
 
 /// [`Simd::blend_matrices`]: each vertex's record blended in two 256-bit registers
@@ -56,7 +48,7 @@ pub(super) fn blend_matrices<P: Precision, const K: usize>(
     let Some(last) = palette.len().checked_sub(1) else {
         return [s.splat(0.0); 12];
     };
-    let mut off = [[0u32; 8]; K];
+    let mut off = [[0usize; 8]; K];
     let mut staged_w = [[0.0f32; 8]; K];
     let mut wref: [&[f32; 8]; K] = [&ZERO_WEIGHTS; K];
     for (((o, sw), wr), (j, w)) in
@@ -81,7 +73,7 @@ pub(super) fn blend_matrices<P: Precision, const K: usize>(
                 // `PaletteMatrix` is 64 bytes on a 64-byte boundary: both aligned loads lie
                 // inside record `j` (the second one includes the 4 spare entries, whose
                 // lanes are dropped below).
-                let r = base.add(off[k][v] as usize).cast::<f32>();
+                let r = base.add(off[k][v]).cast::<f32>();
                 let (ml, mh) = (F32x8(_mm256_load_ps(r)), F32x8(_mm256_load_ps(r.add(8))));
                 let w = s.splat(wref[k][v]);
                 if k == 0 {
@@ -156,7 +148,7 @@ pub(super) fn gather_dual_quats(
     for (r, o) in r.iter_mut().zip(off) {
         // The offset is `32·j` with `j <= last < palette.len()`, and a `PaletteDualQuat` is
         // 32 bytes on a 32-byte boundary, so the aligned load reads exactly record `j`.
-        *r = avx!(_mm256_load_ps(base.add(o as usize).cast::<f32>()));
+        *r = avx!(_mm256_load_ps(base.add(o).cast::<f32>()));
     }
     transpose_8x8(r)
 }
