@@ -239,6 +239,24 @@ impl Simd for Avx512 {
     fn gather_dual_quats(self, palette: &[PaletteDualQuat], joints: &[u16]) -> [F32x16; 8] {
         skin::gather_dual_quats(self, palette, joints)
     }
+    /// In registers: the default's hardware gathers would read the block straight after the
+    /// caller's stores to it, and a gather waits for them to reach the cache.
+    #[inline(always)]
+    fn transpose_block(self, src: &[f32], dst: &mut [f32]) {
+        if src.len() < 256 || dst.len() < 256 {
+            // Short slices (the crate passes whole blocks): float by float.
+            return super::transpose_block_by_floats(16, src, dst);
+        }
+        let mut r = [avx512!(_mm512_setzero_ps()); 16];
+        for (i, r) in r.iter_mut().enumerate() {
+            // `src` holds at least 256 floats, so row `i < 16` (floats 16i..16i + 16) is in it.
+            *r = avx512!(_mm512_loadu_ps(src.as_ptr().add(16 * i)));
+        }
+        for (j, v) in skin::transpose_16x16(r).into_iter().enumerate() {
+            // `dst` holds at least 256 floats, so row `j < 16` is inside it.
+            avx512!(_mm512_storeu_ps(dst.as_mut_ptr().add(16 * j), v));
+        }
+    }
     #[inline(always)]
     fn vectorize<W: WithSimd>(self, w: W) -> W::Output {
         #[target_feature(enable = "avx512f")]

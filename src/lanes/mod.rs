@@ -184,9 +184,9 @@ pub(crate) trait Simd: Copy {
 
     /// The transpose of a `LANES × LANES` block of floats, row-major:
     /// `dst[j · LANES + i] = src[i · LANES + j]` for `i, j < LANES` (the crate passes whole
-    /// blocks; a short `src` or `dst` is read and written only within its length). SSE2 and
-    /// AVX2 shuffle in registers; this default gathers each output row with a stride of
-    /// `LANES` ([`Simd::gather`]: hardware gathers on AVX-512, lane by lane elsewhere).
+    /// blocks; a short `src` or `dst` is read and written only within its length). SSE2,
+    /// AVX2 and AVX-512 shuffle in registers; this default gathers each output row with a
+    /// stride of `LANES` ([`Simd::gather`], lane by lane).
     #[inline(always)]
     fn transpose_block(self, src: &[f32], dst: &mut [f32]) {
         let l = Self::LANES;
@@ -352,6 +352,40 @@ pub(crate) fn map_flagged<S: Simd, const I: usize, const O: usize>(
             *f = bits >> k & 1 != 0;
         }
         i = end;
+    }
+}
+
+/// `I` equally long rows of `f32` read a chunk at a time: their common length is found once,
+/// so a chunk costs one comparison instead of a range check per row.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Rows<'a, const I: usize> {
+    rows: [&'a [f32]; I],
+    len: usize,
+}
+
+impl<'a, const I: usize> Rows<'a, I> {
+    /// The rows, read up to the shortest one's length.
+    #[inline(always)]
+    pub(crate) fn new(rows: [&'a [f32]; I]) -> Self {
+        let len = rows.iter().map(|r| r.len()).min().unwrap_or(0);
+        Rows { rows, len }
+    }
+
+    /// Values `j..j + len` of every row (`len ≤ LANES`: whole vectors, or zero-padded
+    /// partial loads when shorter), or zeros where the range is not inside the rows.
+    #[inline(always)]
+    pub(crate) fn load<S: Simd>(&self, s: S, j: usize, len: usize) -> [S::V; I] {
+        let mut v = [s.splat(0.0); I];
+        let len = len.min(S::LANES);
+        if j > self.len || self.len - j < len {
+            return v;
+        }
+        for (v, x) in v.iter_mut().zip(&self.rows) {
+            // SAFETY: `j + len <= self.len`, and every row holds at least `self.len` values.
+            let x = unsafe { x.get_unchecked(j..j + len) };
+            *v = if len == S::LANES { s.load(x) } else { s.load_partial(x) };
+        }
+        v
     }
 }
 

@@ -7,13 +7,14 @@
 //! out to memory and comes back for the next stage; per chunk of a few dozen characters they
 //! are written and read again while still in cache, and only the palette leaves it.
 
+use super::palette::Records;
 use super::{
     BlendLayer, BlendingJob, Clip, CrowdLocalToModelJob, CrowdSamplingJob, LinearRotation,
     PaletteMatrix, Skeleton, Wrap,
 };
 use crate::dispatch::Kernel;
 use crate::kernels::algebra::affine_mul;
-use crate::lanes::{MAX_LANES, Precision, Simd};
+use crate::lanes::{Precision, Simd};
 use crate::soa::{Affines, AffinesMut, Trs, TrsMut, expect_len};
 use crate::{Error, Kernels};
 
@@ -389,18 +390,10 @@ impl Kernel for PaletteChunk<'_, '_> {
                     let x = x.get(at..at + len).unwrap_or_default();
                     *v = if len == lanes { s.load(x) } else { s.load_partial(x) };
                 }
-                let p = affine_mul::<S::V, P>(m, ib);
-                let mut buf = [[0.0f32; MAX_LANES]; 12];
-                for (b, v) in buf.iter_mut().zip(p) {
-                    s.store(v, b);
-                }
+                let records = Records::new(s, &affine_mul::<S::V, P>(m, ib));
                 for l in 0..len {
-                    let mut rec = [0.0f32; 16];
-                    for (d, b) in rec.iter_mut().zip(&buf) {
-                        *d = b.get(l).copied().unwrap_or(0.0);
-                    }
                     if let Some(r) = palette.get_mut((first + c + l) * joints + j) {
-                        *r = PaletteMatrix(rec);
+                        *r = records.get(l);
                     }
                 }
                 c += len;

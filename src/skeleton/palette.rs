@@ -210,15 +210,54 @@ fn normal_matrix<V: Vector, P: Precision>(m: &[V; 12]) -> [V; 12] {
 /// chunk), spare entries zero.
 #[inline(always)]
 fn store_records<S: Simd>(s: S, m: &[S::V; 12], out: &mut [PaletteMatrix]) {
-    let mut buf = [[0.0f32; MAX_LANES]; 12];
-    for (b, v) in buf.iter_mut().zip(m) {
-        s.store(*v, b);
+    let records = Records::new(s, m);
+    for (i, r) in out.iter_mut().take(S::LANES).enumerate() {
+        *r = records.get(i);
     }
-    for (l, r) in out.iter_mut().take(S::LANES).enumerate() {
-        let mut rec = [0.0f32; 16];
-        for (d, b) in rec.iter_mut().zip(&buf) {
-            *d = b.get(l).copied().unwrap_or(0.0);
+}
+
+/// One chunk's lanes as palette records (the 12 entries, spare entries zero).
+///
+/// The entries are staged as rows of a `16 × LANES` block (entry `c` of every lane in row
+/// `c`), whose `LANES × LANES` sub-blocks [`Simd::transpose_block`] turns into runs of
+/// record entries: register shuffles on the wide backends, where copying lane by lane
+/// compiles to gathers that wait for the stores just made.
+pub(super) struct Records {
+    /// Sub-block `b` (entries `b·l..b·l + l`, `l` lanes) transposed: lane `i`'s run of them
+    /// at `b·l² + i·l`.
+    runs: [f32; 16 * MAX_LANES],
+    lanes: usize,
+}
+
+impl Records {
+    /// The records of `m`'s lanes.
+    #[inline(always)]
+    pub(super) fn new<S: Simd>(s: S, m: &[S::V; 12]) -> Self {
+        let l = S::LANES;
+        let block = l * l;
+        let mut rows = [0.0f32; 16 * MAX_LANES];
+        for (c, v) in m.iter().enumerate() {
+            s.store(*v, rows.get_mut(c * l..).unwrap_or_default());
         }
-        *r = PaletteMatrix(rec);
+        let mut runs = [0.0f32; 16 * MAX_LANES];
+        for b in 0..16 / l {
+            let src = rows.get(b * block..(b + 1) * block).unwrap_or_default();
+            s.transpose_block(src, runs.get_mut(b * block..).unwrap_or_default());
+        }
+        Records { runs, lanes: l }
+    }
+
+    /// Lane `i`'s record (`i < LANES`).
+    #[inline(always)]
+    pub(super) fn get(&self, i: usize) -> PaletteMatrix {
+        let l = self.lanes;
+        let mut rec = [0.0f32; 16];
+        for (b, d) in rec.chunks_mut(l).enumerate() {
+            let at = b * l * l + i * l;
+            for (d, x) in d.iter_mut().zip(self.runs.get(at..at + l).unwrap_or_default()) {
+                *d = *x;
+            }
+        }
+        PaletteMatrix(rec)
     }
 }

@@ -5,6 +5,7 @@
 //! indices and weights, so a vertex's result never depends on its position in the batch.
 
 use super::{Avx512, F32x16};
+use crate::lanes::skin::record_offset;
 use crate::lanes::{PaletteDualQuat, PaletteMatrix, Precision, Simd};
 use core::arch::x86_64::*;
 use core::mem::MaybeUninit;
@@ -66,30 +67,16 @@ fn blend_chunk<P: Precision, const K: usize>(
     weights: &[&[f32; 16]; K],
 ) -> [F32x16; 12] {
     // Indices are u16, so clamping to 65 535 as well changes nothing.
-    let last = last.min(usize::from(u16::MAX)) as i32;
-    // Per slot, the byte offsets `64·min(j, last)` of the lanes' records, computed in vector
-    // registers.
-    let mut offsets = [[MaybeUninit::<u32>::uninit(); 16]; K];
-    for (off, j) in offsets.iter_mut().zip(joints) {
-        avx512!({
-            // `j` is 16 u16s (32 bytes) for the unaligned load; `off` has room for 16 u32s.
-            let i = _mm512_cvtepu16_epi32(_mm256_loadu_si256(j.as_ptr().cast()));
-            let i = _mm512_min_epu32(i, _mm512_set1_epi32(last));
-            _mm512_storeu_si512(off.as_mut_ptr().cast(), _mm512_slli_epi32::<6>(i));
-        });
-    }
+    let last = last.min(usize::from(u16::MAX)) as u32;
     let base = palette.as_ptr().cast::<u8>();
     let mut acc = [MaybeUninit::<__m512>::uninit(); 16];
     for (v, a) in acc.iter_mut().enumerate() {
         let mut sum = s.splat(0.0);
         for k in 0..K {
-            // SAFETY of the read: every lane of `offsets[k]` was written by the store above.
             // The offset is `64·j` with `j <= last < palette.len()`, and a `PaletteMatrix` is
             // 64 bytes on a 64-byte boundary, so the aligned load reads exactly record `j`.
-            let m = avx512!({
-                let o = offsets[k][v].assume_init();
-                F32x16(_mm512_load_ps(base.add(o as usize).cast::<f32>()))
-            });
+            let o = record_offset::<6>(&joints[k][v], last);
+            let m = avx512!(F32x16(_mm512_load_ps(base.add(o).cast::<f32>())));
             let w = s.splat(weights[k][v]);
             sum = if k == 0 { w * m } else { P::mul_add(w, m, sum) };
         }
@@ -101,13 +88,20 @@ fn blend_chunk<P: Precision, const K: usize>(
 }
 
 /// Rows `a[v]` (vertex `v`, entries `0..16`) to columns: entry `c` of every vertex in lane
-/// order, for `c < 12`. In-lane 4×4 transposes per group of four vertices, then 128-bit
-/// block shuffles across groups: 16 + 16 + 28 shuffles.
+/// order, for `c < 12` (the first 12 of [`transpose_16x16`]'s outputs).
 #[inline(always)]
 fn transpose_16x12(a: [__m512; 16]) -> [F32x16; 12] {
+    let t = transpose_16x16(a);
+    core::array::from_fn(|c| F32x16(t[c]))
+}
+
+/// The transpose of 16 rows of 16 floats: in-lane 4×4 transposes per group of four rows, then
+/// 128-bit block shuffles across groups (64 shuffles).
+#[inline(always)]
+pub(super) fn transpose_16x16(a: [__m512; 16]) -> [__m512; 16] {
     avx512!({
         let z = _mm512_setzero_ps();
-        // q[g][c], 128-bit block L: entry 4L + c of vertices 4g..4g+4.
+        // q[g][c], 128-bit block L: entry 4L + c of rows 4g..4g+4.
         let mut q = [[z; 4]; 4];
         for (g, q) in q.iter_mut().enumerate() {
             let (r0, r1, r2, r3) = (a[4 * g], a[4 * g + 1], a[4 * g + 2], a[4 * g + 3]);
@@ -120,16 +114,17 @@ fn transpose_16x12(a: [__m512; 16]) -> [F32x16; 12] {
             q[2] = _mm512_shuffle_ps::<0x44>(t1, t3);
             q[3] = _mm512_shuffle_ps::<0xEE>(t1, t3);
         }
-        let mut out = [F32x16(z); 12];
+        let mut out = [z; 16];
         for c in 0..4 {
-            // Blocks 0 and 1 of groups 0, 1 and of groups 2, 3; then block 2.
+            // Blocks 0 and 1 of groups 0, 1 and of groups 2, 3; then blocks 2 and 3.
             let x01 = _mm512_shuffle_f32x4::<0x44>(q[0][c], q[1][c]);
             let x23 = _mm512_shuffle_f32x4::<0x44>(q[2][c], q[3][c]);
-            let y01 = _mm512_shuffle_f32x4::<0xAA>(q[0][c], q[1][c]);
-            let y23 = _mm512_shuffle_f32x4::<0xAA>(q[2][c], q[3][c]);
-            out[c] = F32x16(_mm512_shuffle_f32x4::<0x88>(x01, x23));
-            out[4 + c] = F32x16(_mm512_shuffle_f32x4::<0xDD>(x01, x23));
-            out[8 + c] = F32x16(_mm512_shuffle_f32x4::<0x88>(y01, y23));
+            let y01 = _mm512_shuffle_f32x4::<0xEE>(q[0][c], q[1][c]);
+            let y23 = _mm512_shuffle_f32x4::<0xEE>(q[2][c], q[3][c]);
+            out[c] = _mm512_shuffle_f32x4::<0x88>(x01, x23);
+            out[4 + c] = _mm512_shuffle_f32x4::<0xDD>(x01, x23);
+            out[8 + c] = _mm512_shuffle_f32x4::<0x88>(y01, y23);
+            out[12 + c] = _mm512_shuffle_f32x4::<0xDD>(y01, y23);
         }
         out
     })
@@ -146,7 +141,7 @@ pub(super) fn gather_dual_quats(
     let Some(last) = palette.len().checked_sub(1) else {
         return [s.splat(0.0); 8];
     };
-    let last = last.min(usize::from(u16::MAX)) as i32;
+    let last = last.min(usize::from(u16::MAX)) as u32;
     let mut staged = [0u16; 16];
     let j = match joints.first_chunk::<16>() {
         Some(j) => j,
@@ -155,17 +150,7 @@ pub(super) fn gather_dual_quats(
             &staged
         }
     };
-    let mut off = [0u32; 16];
     let base = palette.as_ptr().cast::<u8>();
-    avx512!({
-        // `j` is 16 u16s (32 bytes) for the unaligned load; `off` has room for 16 u32s.
-        let i = _mm512_cvtepu16_epi32(_mm256_loadu_si256(j.as_ptr().cast()));
-        let i = _mm512_min_epu32(i, _mm512_set1_epi32(last));
-        _mm512_storeu_si512(off.as_mut_ptr().cast(), _mm512_slli_epi32::<5>(i));
-    });
-    // Read the offsets back with scalar loads: left to itself the compiler extracts them
-    // from the vector register (two uops each, on the ports the transpose needs).
-    let off = core::hint::black_box(off);
     avx512!({
         let z = _mm512_setzero_ps();
         let mut r = [z; 8];
@@ -173,8 +158,8 @@ pub(super) fn gather_dual_quats(
             let lo = if i < 4 { i } else { i + 4 };
             // Each offset is `32·j` with `j <= last < palette.len()`, and a `PaletteDualQuat`
             // is 32 bytes on a 32-byte boundary, so each aligned load reads one record.
-            let a = _mm256_load_pd(base.add(off[lo] as usize).cast::<f64>());
-            let b = _mm256_load_pd(base.add(off[lo + 4] as usize).cast::<f64>());
+            let a = _mm256_load_pd(base.add(record_offset::<5>(&j[lo], last)).cast::<f64>());
+            let b = _mm256_load_pd(base.add(record_offset::<5>(&j[lo + 4], last)).cast::<f64>());
             // A masked broadcast into the upper half (a load plus a blend) rather than an
             // insert (a load plus a shuffle): shuffles are the bottleneck here.
             *r = _mm512_castpd_ps(_mm512_mask_broadcast_f64x4(_mm512_castpd256_pd512(a), 0xF0, b));
