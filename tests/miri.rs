@@ -425,8 +425,8 @@ fn palette_jobs_on_every_backend() {
     }
 }
 
-/// The crowd sampling job, whose tile goes through `transpose_block` (in registers on SSE2
-/// and AVX2): 11 joints (a full 8-lane chunk and a tail) × 9 characters (a full chunk of
+/// The crowd sampling job, whose tile goes through `transpose_block` (in registers on SSE2,
+/// AVX2 and AVX-512) and whose LINEAR clip takes the `Rows` loads: 11 joints (a full 8-lane chunk and a tail) × 9 characters (a full chunk of
 /// characters and one more), every backend and mode against the scalar backend's bits.
 #[test]
 fn crowd_sampling_on_every_backend_and_tail() {

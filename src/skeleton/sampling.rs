@@ -11,7 +11,7 @@ use super::clip::{ChannelKind, Clip, Interpolation, Interpolations};
 use crate::dispatch::Kernel;
 use crate::kernels::algebra::quat_normalize;
 use crate::kernels::interpolate::{Interpolation as _, Nlerp, Slerp, SlerpFast};
-use crate::lanes::{MAX_LANES, Precision, Simd, Vector};
+use crate::lanes::{MAX_LANES, Precision, Rows, Simd, Vector};
 use crate::soa::{TrsMut, expect_len};
 use crate::{Error, Kernels};
 
@@ -197,7 +197,7 @@ impl<'a> SamplingJob<'a> {
 /// Each character's result is bit for bit what [`SamplingJob`] gives for it. Characters are
 /// sampled a vector's worth at a time, SIMD over joints, into a small tile in cache (16
 /// joints × 16 characters with AVX-512), which is then transposed into the output in
-/// registers (SSE2, AVX2) or by strided gathers.
+/// registers (SSE2, AVX2, AVX-512) or lane by lane (NEON, simd128).
 ///
 /// # Errors (from [`validate`](Self::validate), before anything is written)
 /// - [`Error::LengthMismatch`] if `output` does not hold `clip.joints() · times.len()`
@@ -270,10 +270,11 @@ impl Kernel for Single<'_> {
     fn run<S: Simd, P: Precision>(self, s: S) {
         let Single { clip, segment, rotation, mut out } = self;
         let n = clip.joints();
+        let linear = linear_rows(&clip, &segment);
         let mut j = 0;
         while j < n {
             let len = if n - j < S::LANES { n - j } else { S::LANES };
-            let r = sample_chunk::<S, P>(s, &clip, &segment, rotation, j, len);
+            let r = sample::<S, P>(s, &clip, &segment, linear.as_ref(), rotation, j, len);
             for (o, v) in out.iter_mut().zip(r) {
                 let o = o.get_mut(j..j + len).unwrap_or_default();
                 if len == S::LANES { s.store(v, o) } else { s.store_partial(v, o) }
@@ -308,17 +309,20 @@ impl Kernel for Crowd<'_> {
         let mut tile = [0.0f32; TILE];
         let mut columns = [0.0f32; MAX_LANES * MAX_LANES];
         let mut segments = [Segment::default(); MAX_LANES];
+        let mut linear = [None; MAX_LANES];
         let mut c0 = 0;
         while c0 < chars {
             let nc = if chars - c0 < lanes { chars - c0 } else { lanes };
-            for (seg, t) in segments.iter_mut().zip(times.get(c0..c0 + nc).unwrap_or_default()) {
+            let chunk = times.get(c0..c0 + nc).unwrap_or_default();
+            for ((seg, rows), t) in segments.iter_mut().zip(linear.iter_mut()).zip(chunk) {
                 *seg = Segment::locate(clip.times(), *t, wrap);
+                *rows = linear_rows(&clip, seg);
             }
             let mut j0 = 0;
             while j0 < joints {
                 let nj = if joints - j0 < lanes { joints - j0 } else { lanes };
-                for (ch, seg) in segments.iter().enumerate().take(nc) {
-                    let r = sample_chunk::<S, P>(s, &clip, seg, rotation, j0, nj);
+                for (ch, (seg, rows)) in segments.iter().zip(&linear).enumerate().take(nc) {
+                    let r = sample::<S, P>(s, &clip, seg, rows.as_ref(), rotation, j0, nj);
                     for (c, v) in r.into_iter().enumerate() {
                         s.store(v, tile.get_mut(c * block + ch * lanes..).unwrap_or_default());
                     }
@@ -340,6 +344,85 @@ impl Kernel for Crowd<'_> {
             c0 += nc;
         }
     }
+}
+
+/// The rows of keys `seg.k0` and `seg.k1` for every component — translation's three of
+/// each key, then rotation's four, then scale's three — when every channel of the clip is
+/// LINEAR (the common case, and that of sampled motion); otherwise `None`.
+///
+/// Found once per sample, they make a chunk's 20 loads cost one range check, not one each.
+fn linear_rows<'a>(clip: &Clip<'a>, seg: &Segment) -> Option<Rows<'a, 20>> {
+    let n = clip.joints();
+    let mut rows: [&[f32]; 20] = [&[]; 20];
+    let mut slots = rows.iter_mut();
+    for (kind, c) in
+        [(ChannelKind::Translation, 3), (ChannelKind::Rotation, 4), (ChannelKind::Scale, 3)]
+    {
+        if clip.modes(kind) != LINEAR {
+            return None;
+        }
+        let values = clip.channel(kind).values;
+        for k in [seg.k0, seg.k1] {
+            for i in 0..c {
+                let start = (k * c + i) * n;
+                *slots.next()? = values.get(start..start + n)?;
+            }
+        }
+    }
+    Some(Rows::new(rows))
+}
+
+/// Joints `j..j + len` of the clip at `seg`: from `linear` (the clip's [`linear_rows`] at
+/// `seg`) when there are any, else by the general formulas. Both give the same bits.
+#[inline(always)]
+fn sample<S: Simd, P: Precision>(
+    s: S,
+    clip: &Clip<'_>,
+    seg: &Segment,
+    linear: Option<&Rows<'_, 20>>,
+    rotation: LinearRotation,
+    j: usize,
+    len: usize,
+) -> [S::V; 10] {
+    match linear {
+        Some(rows) => sample_linear::<S, P>(s, rows, seg.s, rotation, j, len),
+        None => sample_chunk::<S, P>(s, clip, seg, rotation, j, len),
+    }
+}
+
+/// [`sample_chunk`] for a clip whose channels are all LINEAR, from its [`linear_rows`]: the
+/// same formulas in the same order.
+#[inline(always)]
+fn sample_linear<S: Simd, P: Precision>(
+    s: S,
+    rows: &Rows<'_, 20>,
+    t: f32,
+    rotation: LinearRotation,
+    j: usize,
+    len: usize,
+) -> [S::V; 10] {
+    let [ax, ay, az, bx, by, bz, p0, p1, p2, p3, q0, q1, q2, q3, cx, cy, cz, dx, dy, dz] =
+        rows.load(s, j, len);
+    let t = s.splat(t);
+    let u = s.splat(1.0) - t;
+    let (a, b) = ([p0, p1, p2, p3], [q0, q1, q2, q3]);
+    let [rx, ry, rz, rw] = match rotation {
+        LinearRotation::Slerp => Slerp::eval::<S::V, P>(a, b, t),
+        LinearRotation::SlerpFast => SlerpFast::eval::<S::V, P>(a, b, t),
+        LinearRotation::Nlerp => Nlerp::eval::<S::V, P>(a, b, t),
+    };
+    [
+        P::mul_add(ax, u, bx * t),
+        P::mul_add(ay, u, by * t),
+        P::mul_add(az, u, bz * t),
+        rx,
+        ry,
+        rz,
+        rw,
+        P::mul_add(cx, u, dx * t),
+        P::mul_add(cy, u, dy * t),
+        P::mul_add(cz, u, dz * t),
+    ]
 }
 
 /// Joints `j..j + len` (`len ≤ LANES`) of the clip at `seg`: `[tx, ty, tz, rx, ry, rz, rw,
