@@ -91,8 +91,11 @@ fn blend_chunk<P: Precision, const K: usize>(
 /// order, for `c < 12` (the first 12 of [`transpose_16x16`]'s outputs).
 #[inline(always)]
 fn transpose_16x12(a: [__m512; 16]) -> [F32x16; 12] {
-    let t = transpose_16x16(a);
-    core::array::from_fn(|c| F32x16(t[c]))
+    let mut out = [F32x16(a[0]); 12];
+    for (o, t) in out.iter_mut().zip(transpose_16x16(a)) {
+        *o = F32x16(t);
+    }
+    out
 }
 
 /// The transpose of 16 rows of 16 floats: in-lane 4×4 transposes per group of four rows, then
