@@ -166,6 +166,94 @@ fn backends_are_bit_identical() {
     }
 }
 
+/// Level order with wide levels whose parents are drawn anywhere in the level above: blocks
+/// of sixteen joints whose parents spread over many earlier blocks.
+fn wide_levels(rng: &mut Rng, widths: &[usize]) -> Vec<u16> {
+    let mut parents = vec![NO_PARENT];
+    let (mut start, mut end) = (0usize, 1usize);
+    for &w in widths {
+        for _ in 0..w {
+            parents.push((start + (rng.next_u64() as usize) % (end - start)) as u16);
+        }
+        (start, end) = (end, parents.len());
+    }
+    parents
+}
+
+/// Breadth-first order of a random tree (each joint's parent drawn among the earlier
+/// joints): every level grouped by parent, in the parents' order.
+fn breadth_first(rng: &mut Rng, n: usize) -> Vec<u16> {
+    let tree = random_parents(rng, n);
+    let mut order: Vec<usize> = (0..n).filter(|j| tree[*j] == NO_PARENT).collect();
+    let mut next = 0;
+    while next < order.len() {
+        let p = order[next];
+        order.extend((0..n).filter(|j| usize::from(tree[*j]) == p));
+        next += 1;
+    }
+    let mut new = vec![0u16; n];
+    for (i, old) in order.iter().enumerate() {
+        new[*old] = i as u16;
+    }
+    order
+        .iter()
+        .map(|old| tree[*old])
+        .map(|p| if p == NO_PARENT { p } else { new[usize::from(p)] })
+        .collect()
+}
+
+/// Depth-first chains of 30 joints hanging from a spine of 10, so that from joint 266 on a
+/// chain's first joint has its parent more than 256 joints back.
+fn chains_off_a_spine(n: usize) -> Vec<u16> {
+    (0..n)
+        .map(|j| match j {
+            0 => NO_PARENT,
+            1..10 => (j - 1) as u16,
+            _ if (j - 10) % 30 == 0 => ((j / 30) % 10) as u16,
+            _ => (j - 1) as u16,
+        })
+        .collect()
+}
+
+#[test]
+fn every_parent_layout_matches_the_reference_and_scalar() {
+    let mut rng = Rng(12);
+    let scalar = Kernels::with_backend(quatlanes::Backend::Scalar).unwrap();
+    let layouts = [
+        ("wide levels", wide_levels(&mut rng, &[3, 40, 300, 250, 90, 17])),
+        ("breadth first", breadth_first(&mut rng, 700)),
+        ("chains off a spine", chains_off_a_spine(700)),
+    ];
+    for (name, parents) in &layouts {
+        let sk = Skeleton::new(parents).unwrap();
+        assert_eq!(sk.levels().is_some(), *name != "chains off a spine", "{name}");
+        let n = parents.len();
+        let pose = random_pose(&mut rng, n);
+        let want = reference_models(parents, &pose);
+        let exact = run_single(scalar, &sk, &pose);
+        for k in every_backend_and_mode() {
+            let got = run_single(k, &sk, &pose);
+            let e = max_error(&got, &want);
+            assert!(e < 2e-5, "{k:?} {name}: {e:e}");
+            if k.precision() == quatlanes::Mode::Deterministic {
+                assert_bit_identical(&got, &exact, &format!("{k:?} {name}"));
+            }
+            // Sub-ranges starting inside a level and a block: parents before `from` come
+            // from the earlier full update, and the joints get the same bits as in it.
+            for (from, to) in [(5, n), (77, 500), (300, 301), (n - 20, n)] {
+                let mut part = got.clone();
+                for c in part.c.iter_mut() {
+                    c[from..to].fill(f32::NAN);
+                }
+                let mut job = LocalToModelJob::new(&sk, trs(&pose), part.affines_mut());
+                (job.from, job.to) = (from, to);
+                job.run_with(k).unwrap();
+                assert_bit_identical(&part, &got, &format!("{k:?} {name} {from}..{to}"));
+            }
+        }
+    }
+}
+
 #[test]
 fn a_chain_checked_by_hand() {
     // Three joints, each translating by x and turning 90° about z: the model-space origins
@@ -343,6 +431,22 @@ fn level_order_is_detected_and_computed() {
     let dfs = [NO_PARENT, 0, 1, 0, 3];
     let order = Skeleton::new(&dfs).unwrap().level_order();
     assert_eq!(order, vec![0, 1, 3, 2, 4]);
+    // Breadth first: joint 4 (child of 1) before joint 3 (child of 2), and the result is in
+    // level order.
+    let tree = [NO_PARENT, 0, 0, 2, 1];
+    let order = Skeleton::new(&tree).unwrap().level_order();
+    assert_eq!(order, vec![0, 1, 2, 4, 3]);
+    let mut new = [0u16; 5];
+    for (i, old) in order.iter().enumerate() {
+        new[usize::from(*old)] = i as u16;
+    }
+    let remapped: Vec<u16> = order
+        .iter()
+        .map(|old| tree[usize::from(*old)])
+        .map(|p| if p == NO_PARENT { p } else { new[usize::from(p)] })
+        .collect();
+    assert_eq!(remapped, vec![NO_PARENT, 0, 0, 1, 2]);
+    assert_eq!(Skeleton::new(&remapped).unwrap().levels(), Some(3));
     let _ = TrsMut::new(
         &mut [],
         &mut [],

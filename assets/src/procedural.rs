@@ -64,11 +64,11 @@ impl Rng {
 
 /// A creature of `joints` joints (at least 1): a spine from the root, limbs of six joints
 /// branching off it, and the rest filled breadth-first with smaller branches (fingers,
-/// tails, facial joints). Returned in level order.
+/// tails, facial joints). Returned in breadth-first level order.
 pub fn skeleton(joints: usize, seed: u64) -> Skeleton {
     let mut rng = Rng(seed);
     let n = joints.max(1);
-    // Build depth-first as a tree, then sort by depth (stable) into level order.
+    // Build depth-first as a tree, then reorder breadth first.
     let mut parent: Vec<Option<usize>> = vec![None];
     let spine = 6.min(n - 1);
     for i in 0..spine {
@@ -89,12 +89,21 @@ pub fn skeleton(joints: usize, seed: u64) -> Skeleton {
             p = parent.len() - 1;
         }
     }
-    let mut depth = vec![0usize; n];
-    for j in 1..n {
-        depth[j] = parent[j].map_or(0, |p| depth[p] + 1);
+    // Breadth first: each level's joints grouped by parent, in the parents' order.
+    let mut children = vec![Vec::new(); n];
+    let mut order: Vec<usize> = Vec::with_capacity(n);
+    for (j, p) in parent.iter().enumerate() {
+        match p {
+            Some(p) => children[*p].push(j),
+            None => order.push(j),
+        }
     }
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by_key(|j| depth[*j]);
+    let mut next = 0;
+    while next < order.len() {
+        let j = order[next];
+        order.extend_from_slice(&children[j]);
+        next += 1;
+    }
     let mut new_index = vec![0usize; n];
     for (new, old) in order.iter().enumerate() {
         new_index[*old] = new;

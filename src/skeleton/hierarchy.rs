@@ -14,10 +14,11 @@ pub const MAX_JOINTS: usize = u16::MAX as usize;
 /// Joints are numbered `0..len()`; `parents[j]` is `j`'s parent or [`NO_PARENT`]. Every parent
 /// comes before its children. Several roots are allowed.
 ///
-/// Any parents-first order runs at the same speed: local-to-model computes every joint's
-/// local transform with SIMD across the joints, then walks the joints in order. *Level order*
-/// (sorted by depth, as [`Skeleton::level_order`] gives; [`Skeleton::levels`] detects it)
-/// puts the independent joints of one depth side by side, for callers who batch by level.
+/// Any parents-first order gives the same models; *level order* (sorted by depth,
+/// [`Skeleton::levels`] detects it) puts the independent joints of one depth side by side,
+/// and *breadth-first* order (what [`Skeleton::level_order`] gives: each level grouped by
+/// parent, in the parents' order) also keeps a run of siblings' parents together, which the
+/// AVX-512 local-to-model uses.
 #[derive(Clone, Copy, Debug)]
 pub struct Skeleton<'a> {
     parents: &'a [u16],
@@ -92,23 +93,47 @@ impl<'a> Skeleton<'a> {
         self.levels
     }
 
-    /// The permutation that sorts `parents` into level order, stable within a level:
-    /// `order[new] = old`. Remap joint data with it once at load time; the parents of the
-    /// reordered skeleton are `inverse[parents[order[new]]]`.
+    /// The permutation that sorts `parents` into breadth-first level order: roots in index
+    /// order, then each level's joints grouped by parent in the parents' new order, siblings
+    /// in index order: `order[new] = old`. Remap joint data with it once at load time; the
+    /// parents of the reordered skeleton are `inverse[parents[order[new]]]`.
     #[cfg(feature = "alloc")]
     pub fn level_order(&self) -> alloc::vec::Vec<u16> {
         let n = self.parents.len();
-        let mut depth = alloc::vec![0u16; n];
+        // Children lists as one array: `first[p]..first[p + 1]` of `kids` are `p`'s children,
+        // in index order (a counting sort by parent).
+        let mut first = alloc::vec![0usize; n + 1];
+        for j in 0..n {
+            if let Some(slot) = self.parent(j).and_then(|p| first.get_mut(p + 1)) {
+                *slot += 1;
+            }
+        }
+        for p in 0..n {
+            let before = first.get(p).copied().unwrap_or(0);
+            if let Some(slot) = first.get_mut(p + 1) {
+                *slot += before;
+            }
+        }
+        let mut fill = first.clone();
+        let mut kids = alloc::vec![0u16; n];
         for j in 0..n {
             if let Some(p) = self.parent(j) {
-                let d = depth.get(p).copied().unwrap_or(0).saturating_add(1);
-                if let Some(slot) = depth.get_mut(j) {
-                    *slot = d;
+                let at = fill.get(p).copied().unwrap_or(0);
+                if let (Some(k), Some(f)) = (kids.get_mut(at), fill.get_mut(p)) {
+                    *k = j as u16;
+                    *f += 1;
                 }
             }
         }
-        let mut order: alloc::vec::Vec<u16> = (0..n as u16).collect();
-        order.sort_by_key(|j| depth.get(usize::from(*j)).copied().unwrap_or(0));
+        let mut order: alloc::vec::Vec<u16> =
+            (0..n).filter(|j| self.parent(*j).is_none()).map(|j| j as u16).collect();
+        let mut next = 0;
+        while let Some(p) = order.get(next).map(|p| usize::from(*p)) {
+            let (a, b) =
+                (first.get(p).copied().unwrap_or(0), first.get(p + 1).copied().unwrap_or(0));
+            order.extend_from_slice(kids.get(a..b).unwrap_or_default());
+            next += 1;
+        }
         order
     }
 }
