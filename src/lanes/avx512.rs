@@ -167,6 +167,7 @@ impl Vector for F32x16 {
     }
 }
 
+mod hierarchy;
 mod skin;
 
 impl Simd for Avx512 {
@@ -238,6 +239,17 @@ impl Simd for Avx512 {
     #[inline(always)]
     fn gather_dual_quats(self, palette: &[PaletteDualQuat], joints: &[u16]) -> [F32x16; 8] {
         skin::gather_dual_quats(self, palette, joints)
+    }
+    #[inline(always)]
+    fn local_to_model<P: Precision>(
+        self,
+        locals: [&[f32]; 10],
+        models: &mut [&mut [f32]; 12],
+        parents: &[u16],
+        range: (usize, usize),
+        level_order: bool,
+    ) {
+        hierarchy::local_to_model::<P>(self, locals, models, parents, range, level_order)
     }
     /// In registers: the default's hardware gathers would read the block straight after the
     /// caller's stores to it, and a gather waits for them to reach the cache.

@@ -16,6 +16,7 @@
 
 #[cfg(feature = "alloc")]
 pub(crate) mod aligned;
+mod hierarchy;
 pub(crate) mod math;
 mod precision;
 mod scalar;
@@ -200,6 +201,27 @@ pub(crate) trait Simd: Copy {
         }
     }
 
+    /// One character's local-to-model for joints `from..to`: each local TRS (`locals`) to a
+    /// 3×4 affine, then `models[j] = models[parents[j]] · local[j]` in joint order, as the
+    /// default ([`hierarchy::local_affines`], then [`hierarchy::chain_affines`]) does it;
+    /// every backend computes the same products in the same operation order. `level_order`
+    /// says the parents are in level order ([`crate::skeleton::Skeleton::levels`]); AVX-512
+    /// then runs sixteen joints side by side, else it multiplies whole records in registers
+    /// one joint at a time.
+    #[inline(always)]
+    fn local_to_model<P: Precision>(
+        self,
+        locals: [&[f32]; 10],
+        models: &mut [&mut [f32]; 12],
+        parents: &[u16],
+        (from, to): (usize, usize),
+        level_order: bool,
+    ) {
+        let _ = level_order;
+        hierarchy::local_affines(self, locals, models, from, to);
+        hierarchy::chain_affines::<P>(models, parents, from, to)
+    }
+
     /// Loads up to `LANES` values, padding with zeros (the last, partial chunk).
     #[inline(always)]
     fn load_partial(self, src: &[f32]) -> Self::V {
@@ -280,41 +302,6 @@ pub(crate) fn map<S: Simd, const I: usize, const O: usize>(
         for (o, r) in outputs.iter_mut().zip(r) {
             // SAFETY: as above, for the output streams.
             s.store_partial(r, unsafe { o.get_unchecked_mut(i..n) });
-        }
-    }
-}
-
-/// `models[j] = models[parents[j]] · models[j]` (3×4 affines, SoA: twelve component
-/// slices) for `j` in `from..to` in order, skipping joints whose parent is `u16::MAX`
-/// (roots) or not before `j`; the product is `affine_mul`'s, in scalar f32. The
-/// one-character local-to-model's second pass: its joints are checked once here, so the
-/// loop reads and writes without a bounds check per component. Joints past the shortest
-/// slice are not touched.
-#[inline(always)]
-pub(crate) fn chain_affines<P: Precision>(
-    models: &mut [&mut [f32]; 12],
-    parents: &[u16],
-    from: usize,
-    to: usize,
-) {
-    let n = models.iter().map(|m| m.len()).min().unwrap_or(0).min(parents.len()).min(to);
-    let ptr = models.each_mut().map(|m| m.as_mut_ptr());
-    for j in from..n {
-        // SAFETY: `j < n ≤ parents.len()`.
-        let p = usize::from(unsafe { *parents.get_unchecked(j) });
-        if p >= j {
-            continue;
-        }
-        let mut parent = [0.0f32; 12];
-        let mut local = [0.0f32; 12];
-        for ((a, b), m) in parent.iter_mut().zip(local.iter_mut()).zip(ptr) {
-            // SAFETY: `p < j < n`, and every slice holds at least `n` floats.
-            (*a, *b) = unsafe { (*m.add(p), *m.add(j)) };
-        }
-        let model = crate::kernels::algebra::affine_mul::<f32, P>(parent, local);
-        for (m, v) in ptr.iter().zip(model) {
-            // SAFETY: as above; `j` is written through the slice's own pointer only.
-            unsafe { *m.add(j) = v };
         }
     }
 }

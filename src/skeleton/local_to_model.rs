@@ -19,12 +19,14 @@ use crate::{Error, Kernels};
 /// - [`Error::LengthMismatch`] if `locals` or `models` does not have one element per joint;
 /// - [`Error::InvalidArgument`] if `from > to` or `to > skeleton.len()`.
 ///
-/// Method: two passes over `from..to`. First `T·R·S` → 3×4 for every joint, SIMD across the
-/// joints, written to `models`; then the hierarchy in joint order, each non-root model
-/// multiplied in place by its parent's in scalar f32 (the same formula and operation order
-/// on every backend, so the deterministic mode gives the same bits everywhere). SIMD across
-/// the joints of a depth level, which has to gather the parents, measured slower (see the
-/// README's performance notes).
+/// Method: every joint's local `T·R·S` → 3×4 with SIMD across the joints, then the
+/// hierarchy in joint order, each non-root model its parent's times its local, with the same
+/// formula and operation order on every backend (so the deterministic mode gives the same
+/// bits everywhere). The scalar, SSE2, AVX2, NEON and simd128 backends take the hierarchy one
+/// joint at a time in scalar f32. AVX-512 runs a skeleton in level order
+/// ([`Skeleton::levels`]) sixteen joints side by side, fastest in breadth-first order (what
+/// [`Skeleton::level_order`] gives), where a block's parents sit in one or two earlier
+/// blocks; any other order one joint at a time on whole 4×4 records in registers.
 ///
 /// Rotations are used as given (not normalised); NaN in a joint's pose reaches the joint and
 /// its descendants only. Error bound against the f64 reference: ≤ 2e-6 relative to the
@@ -85,21 +87,10 @@ impl Kernel for Single<'_> {
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
         let Single { parents, job } = self;
+        let level_order = job.skeleton.levels().is_some();
         let (from, to) = (job.from, job.to);
         let mut models = job.models.c;
-        // Pass 1: every joint's local affine, SIMD across the joints, into `models`.
-        let locals = job.locals.c.map(|x| x.get(from..to).unwrap_or_default());
-        lanes::map(
-            s,
-            locals,
-            models.each_mut().map(|m| m.get_mut(from..to).unwrap_or_default()),
-            #[inline(always)]
-            |[tx, ty, tz, rx, ry, rz, rw, sx, sy, sz]| {
-                trs_to_affine([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz])
-            },
-        );
-        // Pass 2: down the hierarchy, one joint at a time, `model = parent model · local`.
-        lanes::chain_affines::<P>(&mut models, parents, from, to);
+        s.local_to_model::<P>(job.locals.c, &mut models, parents, (from, to), level_order);
     }
 }
 
