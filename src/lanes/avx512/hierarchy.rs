@@ -108,13 +108,13 @@ fn chain_levels<P: Precision>(
         let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = trs;
         let mut r = trs_to_affine([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz]);
         if outside != 0 {
-            // The window starts at the block holding the first outside lane's parent (the
-            // lowest one in breadth-first order) and spans two blocks; else at the block
-            // holding the lowest parent and spans 2, 4 or 8, as many as the last one needs.
-            let first = outside.trailing_zeros() as usize;
-            // `first < len` (a lane of `outside`), so `j + first < n ≤ parents.len()`.
-            let p0 = usize::from(avx512!(*parents.get_unchecked(j + first)));
-            let w0 = from + (p0.max(from) - from) / 16 * 16;
+            // The window starts at the block holding the first joint's parent (the lowest
+            // outside parent in breadth-first order; read as a scalar, so that the window's
+            // loads need not wait for the vector compares) and spans two blocks; else at the
+            // block holding the lowest parent and spans 2, 4 or 8, as many as the last needs.
+            // `j < n ≤ parents.len()`.
+            let p0 = usize::from(avx512!(*parents.get_unchecked(j)));
+            let w0 = from + (p0.clamp(from, j) - from) / 16 * 16;
             let parent = if p0 >= from && all_in(outside, pv, w0, w0 + 32) {
                 window_parents::<2>(ptr, pv, w0, j)
             } else {
