@@ -3,7 +3,7 @@
 //! hierarchy in joint order with one scalar 3×4 product per joint.
 
 use super::{Precision, Simd, map};
-use crate::kernels::algebra::trs_to_affine;
+use crate::kernels::algebra::{affine_mul, trs_to_affine};
 
 /// `models[j] = T·R·S` of `locals[j]` for `j` in `from..to` (the shortest slice bounds it),
 /// SIMD across the joints.
@@ -69,10 +69,71 @@ pub(crate) unsafe fn chain_affines_raw<P: Precision>(
             // SAFETY: `p < j < n`, and every pointer is valid for `n` floats.
             (*a, *b) = unsafe { (*m.add(p), *m.add(j)) };
         }
-        let model = crate::kernels::algebra::affine_mul::<f32, P>(parent, local);
+        let model = affine_mul::<f32, P>(parent, local);
         for (m, v) in ptr.iter().zip(model) {
             // SAFETY: as above.
             unsafe { *m.add(j) = v };
+        }
+    }
+}
+
+/// A crowd's local-to-model with SIMD across characters: element `j · characters + c` of
+/// `locals` and `models` is joint `j` of character `c`. Joint by joint in order, each
+/// character's model is `T·R·S` of its local, times its parent's model unless the joint is a
+/// root (or its parent is not before it); the same formulas as [`local_affines`] and
+/// [`chain_affines`]. Joints past the shortest slice are not touched.
+///
+/// The component pointers are found once, so the joint loop does no slicing: a crowd of 64
+/// characters has only four chunks of sixteen per joint, where per-joint slice set-up showed.
+#[inline(always)]
+pub(crate) fn crowd_local_to_model<S: Simd, P: Precision>(
+    s: S,
+    locals: [&[f32]; 10],
+    models: &mut [&mut [f32]; 12],
+    parents: &[u16],
+    characters: usize,
+) {
+    if characters == 0 {
+        return;
+    }
+    let len = models.iter().map(|m| m.len()).chain(locals.iter().map(|l| l.len())).min();
+    let joints = (len.unwrap_or(0) / characters).min(parents.len());
+    let lp = locals.map(|l| l.as_ptr());
+    let mp = models.each_mut().map(|m| m.as_mut_ptr());
+    let lanes = S::LANES;
+    let z = s.splat(0.0);
+    for (j, p) in parents.iter().enumerate().take(joints) {
+        let p = usize::from(*p);
+        let parent = if p < j { Some(p * characters) } else { None };
+        let base = j * characters;
+        let mut i = 0;
+        while i < characters {
+            let w = lanes.min(characters - i);
+            let mut t = [z; 10];
+            for (t, l) in t.iter_mut().zip(lp) {
+                // SAFETY: `base + i + w ≤ joints · characters ≤` every slice's length.
+                let x = unsafe { core::slice::from_raw_parts(l.add(base + i), w) };
+                *t = if w == lanes { s.load(x) } else { s.load_partial(x) };
+            }
+            let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = t;
+            let mut m = trs_to_affine([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz]);
+            if let Some(pb) = parent {
+                let mut a = [z; 12];
+                for (a, q) in a.iter_mut().zip(mp) {
+                    // SAFETY: the parent's block `pb..pb + characters` lies before this
+                    // joint's (`p < j`) and inside every slice; nothing writes it meanwhile.
+                    let x = unsafe { core::slice::from_raw_parts(q.add(pb + i), w) };
+                    *a = if w == lanes { s.load(x) } else { s.load_partial(x) };
+                }
+                m = affine_mul::<S::V, P>(a, m);
+            }
+            for (v, q) in m.into_iter().zip(mp) {
+                // SAFETY: as for the locals; this joint's block is written through one slice
+                // at a time, disjoint from the parent's.
+                let x = unsafe { core::slice::from_raw_parts_mut(q.add(base + i), w) };
+                if w == lanes { s.store(v, x) } else { s.store_partial(v, x) }
+            }
+            i += w;
         }
     }
 }

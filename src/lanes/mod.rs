@@ -17,6 +17,7 @@
 #[cfg(feature = "alloc")]
 pub(crate) mod aligned;
 mod hierarchy;
+pub(crate) use hierarchy::crowd_local_to_model;
 pub(crate) mod math;
 mod precision;
 mod scalar;

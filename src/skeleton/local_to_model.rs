@@ -3,7 +3,6 @@
 
 use super::Skeleton;
 use crate::dispatch::Kernel;
-use crate::kernels::algebra::{affine_mul, trs_to_affine};
 use crate::lanes::{self, Precision, Simd};
 use crate::soa::{AffinesMut, Trs, expect_len};
 use crate::{Error, Kernels};
@@ -150,80 +149,13 @@ impl Kernel for Crowd<'_> {
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
         let job = self.job;
-        let c = job.characters;
-        let locals = job.locals.c;
         let mut models = job.models.c;
-        for j in 0..job.skeleton.len() {
-            let block = j * c..(j + 1) * c;
-            let local = locals.map(|x| x.get(block.clone()).unwrap_or_default());
-            match job.skeleton.parent(j) {
-                None => {
-                    let out =
-                        models.each_mut().map(|m| m.get_mut(block.clone()).unwrap_or_default());
-                    lanes::map(
-                        s,
-                        local,
-                        out,
-                        #[inline(always)]
-                        |[tx, ty, tz, rx, ry, rz, rw, sx, sy, sz]| {
-                            trs_to_affine([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz])
-                        },
-                    );
-                }
-                Some(p) => {
-                    // The parent's block lies before this joint's: split so that one is read
-                    // while the other is written.
-                    let mut parent: [&[f32]; 12] = [&[]; 12];
-                    let mut out: [&mut [f32]; 12] = Default::default();
-                    for ((m, pa), o) in models.iter_mut().zip(parent.iter_mut()).zip(out.iter_mut())
-                    {
-                        let (done, rest) = m.split_at_mut(block.start.min(m.len()));
-                        *pa = done.get(p * c..(p + 1) * c).unwrap_or_default();
-                        *o = rest.get_mut(..c).unwrap_or_default();
-                    }
-                    let [l0, l1, l2, l3, l4, l5, l6, l7, l8, l9] = local;
-                    let [p0, p1, p2, p3, p4, p5, p6, p7, p8, p9, p10, p11] = parent;
-                    lanes::map(
-                        s,
-                        [
-                            l0, l1, l2, l3, l4, l5, l6, l7, l8, l9, p0, p1, p2, p3, p4, p5, p6, p7,
-                            p8, p9, p10, p11,
-                        ],
-                        out,
-                        #[inline(always)]
-                        |[
-                            tx,
-                            ty,
-                            tz,
-                            rx,
-                            ry,
-                            rz,
-                            rw,
-                            sx,
-                            sy,
-                            sz,
-                            a00,
-                            a10,
-                            a20,
-                            a01,
-                            a11,
-                            a21,
-                            a02,
-                            a12,
-                            a22,
-                            atx,
-                            aty,
-                            atz,
-                        ]| {
-                            let local = trs_to_affine([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz]);
-                            affine_mul::<_, P>(
-                                [a00, a10, a20, a01, a11, a21, a02, a12, a22, atx, aty, atz],
-                                local,
-                            )
-                        },
-                    );
-                }
-            }
-        }
+        lanes::crowd_local_to_model::<S, P>(
+            s,
+            job.locals.c,
+            &mut models,
+            job.skeleton.parents(),
+            job.characters,
+        );
     }
 }
