@@ -202,7 +202,67 @@ fn local_to_model<M: Measurement>(c: &mut Criterion<M>) {
             black_box(&mut gm);
         });
     }
+    // The same 1 024-joint skeleton in depth-first order (as glTF files usually list their
+    // joints): not in level order, so AVX-512 takes it one joint at a time.
+    let s = procedural::skeleton(1024, 7);
+    let clip = procedural::clip(&s, 16, 1.0, 8);
+    let (parents, order) = depth_first(&s.parents);
+    let sk = Skeleton::new(&parents).unwrap();
+    assert!(sk.levels().is_none());
+    let rows: Vec<[f32; 10]> = order.iter().map(|old| clip.keys[3][*old]).collect();
+    let locals = TrsBuf::from_rows(&rows);
+    let mut models = AffineBuf::zeros(1024);
+    for (label, k) in handles(false) {
+        bench(&mut g, &format!("{label}-depth-first"), 1024, || {
+            LocalToModelJob::new(&sk, locals.view(), models.view_mut())
+                .run_with(black_box(k))
+                .unwrap()
+        });
+    }
+    let gl = glam_locals(&rows);
+    let mut gm = vec![Affine3A::IDENTITY; 1024];
+    bench(&mut g, "glam-depth-first", 1024, || {
+        for (j, (t, r, sc)) in black_box(&gl).iter().enumerate() {
+            let local = Affine3A::from_scale_rotation_translation(*sc, *r, *t);
+            gm[j] = match parents[j] {
+                procedural::NO_PARENT => local,
+                p => gm[usize::from(p)] * local,
+            };
+        }
+        black_box(&mut gm);
+    });
     g.finish();
+}
+
+/// `parents` reordered depth first (each joint followed by its subtrees, children in index
+/// order): the new parent array and `order[new] = old`.
+fn depth_first(parents: &[u16]) -> (Vec<u16>, Vec<usize>) {
+    let n = parents.len();
+    let mut children = vec![Vec::new(); n];
+    let mut stack = Vec::new();
+    for (j, p) in parents.iter().enumerate().rev() {
+        match *p {
+            procedural::NO_PARENT => stack.push(j),
+            p => children[usize::from(p)].push(j),
+        }
+    }
+    let mut order = Vec::with_capacity(n);
+    while let Some(j) = stack.pop() {
+        order.push(j);
+        stack.extend(children[j].iter().copied());
+    }
+    let mut new = vec![0u16; n];
+    for (i, old) in order.iter().enumerate() {
+        new[*old] = i as u16;
+    }
+    let remapped = order
+        .iter()
+        .map(|old| match parents[*old] {
+            procedural::NO_PARENT => procedural::NO_PARENT,
+            p => new[usize::from(p)],
+        })
+        .collect();
+    (remapped, order)
 }
 
 fn crowd_local_to_model<M: Measurement>(c: &mut Criterion<M>) {
