@@ -4,7 +4,7 @@
 //! - Parents: `Skeleton::new` accepts exactly the parents-first arrays of at most
 //!   `MAX_JOINTS` joints and otherwise returns the error naming the first bad joint (the same
 //!   as the reference `Hierarchy` with any number of roots); `levels()` is `Some` exactly for
-//!   level-ordered arrays, and `level_order()` is a stable permutation by depth whose remapped
+//!   level-ordered arrays, and `level_order()` is the breadth-first permutation whose remapped
 //!   skeleton is valid, level-ordered, and gives each joint the same model bits.
 //! - Bounded poses (translations in ±1, unit rotations, scales of magnitude 0.5..1.5, mirrors
 //!   included): every model matrix within the bound below of `reference::local_to_model` in
@@ -261,9 +261,18 @@ fn level_order(sk: &Skeleton<'_>, parents: &[u16], pose: &[Vec<f32>], models: &[
         "levels() of {parents:?} (depths {d:?})"
     );
     let order = sk.level_order();
-    let mut want: Vec<u16> = (0..n as u16).collect();
-    want.sort_by_key(|j| d[usize::from(*j)]);
+    // Breadth first: roots in index order, then each joint's children in index order, taken
+    // in the order the joints were reached.
+    let mut want: Vec<u16> =
+        (0..n as u16).filter(|j| parents[usize::from(*j)] == NO_PARENT).collect();
+    let mut next = 0;
+    while next < want.len() {
+        let p = want[next];
+        want.extend((0..n as u16).filter(|j| parents[usize::from(*j)] == p));
+        next += 1;
+    }
     assert_eq!(order, want, "level_order() of {parents:?}");
+    assert!(order.windows(2).all(|w| d[usize::from(w[0])] <= d[usize::from(w[1])]));
     let mut inverse = vec![0u16; n];
     for (new, old) in order.iter().enumerate() {
         inverse[usize::from(*old)] = new as u16;
