@@ -1,8 +1,8 @@
 //! AVX-512 forms of the one-character hierarchy pass.
 //!
 //! Level order ([`chain_levels`]): sixteen joints side by side in SoA, their parents' models
-//! picked out of the (at most four) earlier blocks of sixteen that hold them with two-source
-//! permutes, and parents inside the block taken from the block's own results in registers,
+//! picked out of the two, four or eight earlier blocks of sixteen that hold them with
+//! two-source permutes, and parents inside the block taken from the block's own results in registers,
 //! round by round. Every load of an earlier block reads exactly what one full store wrote, so
 //! the store can forward to it.
 //!
@@ -53,22 +53,28 @@ pub(super) fn local_to_model<P: Precision>(
         let n = models.iter().map(|m| m.len()).chain(locals.iter().map(|l| l.len())).min();
         let n = n.unwrap_or(0).min(parents.len()).min(to);
         let ptr = models.each_mut().map(|m| m.as_mut_ptr());
-        chain_levels::<P>(locals.map(|l| l.as_ptr()), ptr, parents, from, n)
+        // SAFETY: `n` is at most every slice's length and `parents.len()`; the model slices
+        // are borrowed mutably for the call, the locals shared.
+        unsafe { chain_levels::<P>(locals.map(|l| l.as_ptr()), ptr, parents, from, n) }
     } else {
         local_affines(s, locals, models, from, to);
         let n = models.iter().map(|m| m.len()).min().unwrap_or(0).min(parents.len()).min(to);
         let ptr = models.each_mut().map(|m| m.as_mut_ptr());
-        chain_records::<P>(ptr, parents, from, n)
+        // SAFETY: as above, for the models.
+        unsafe { chain_records::<P>(ptr, parents, from, n) }
     }
 }
 
 /// Level order, sixteen joints at a time (see the module notes), each block's local affines
 /// made from `locals` in registers. A block whose outside parents lie before `from` or
 /// spread over more than eight blocks reads them lane by lane instead (the same products,
-/// so the same bits in both modes). `n ≤ parents.len()`, and every pointer is valid for `n`
-/// floats.
+/// so the same bits in both modes).
+///
+/// # Safety
+/// `n ≤ parents.len()`; every pointer is valid for `n` floats, the model pointers for writes
+/// that nothing else sees meanwhile.
 #[inline(always)]
-fn chain_levels<P: Precision>(
+unsafe fn chain_levels<P: Precision>(
     locals: [*const f32; 10],
     ptr: [*mut f32; 12],
     parents: &[u16],
@@ -115,15 +121,18 @@ fn chain_levels<P: Precision>(
             // `j < n ≤ parents.len()`.
             let p0 = usize::from(avx512!(*parents.get_unchecked(j)));
             let w0 = from + (p0.clamp(from, j) - from) / 16 * 16;
+            // SAFETY of the window calls: `all_in` has checked that every outside parent lies
+            // in the window; they are at or after `from` and before `j`, so the window starts
+            // at a block before `j` (`w + 16 ≤ j`: blocks start at `from + 16 m`), all written.
             let parent = if p0 >= from && all_in(outside, pv, w0, w0 + 32) {
-                window_parents::<2>(ptr, pv, w0, j)
+                avx512!(window_parents::<2>(ptr, pv, w0, j))
             } else {
                 let lo = avx512!(_mm512_mask_reduce_min_epu32(outside, pv)) as usize;
                 let w = from + (lo.max(from) - from) / 16 * 16;
                 if lo >= from && all_in(outside, pv, w, w + 64) {
-                    window_parents::<4>(ptr, pv, w, j)
+                    avx512!(window_parents::<4>(ptr, pv, w, j))
                 } else if lo >= from && all_in(outside, pv, w, w + 128) {
-                    window_parents::<8>(ptr, pv, w, j)
+                    avx512!(window_parents::<8>(ptr, pv, w, j))
                 } else {
                     // Parents before the updated range or spread wider: lane by lane.
                     let mut cols = [[0.0f32; 16]; 12];
@@ -180,8 +189,12 @@ fn chain_levels<P: Precision>(
 /// The parents' models of a level-order block starting at `j`, each lane's parent (`pv`)
 /// in the `B` blocks of sixteen from `w` (2, 4 or 8; `w` is a block start before `j`).
 /// Lanes whose parent is elsewhere get some other model of the window.
+///
+/// # Safety
+/// `w` is a block start at or after `from` with `w + 16 ≤ j ≤ n`, the pointers valid for
+/// `n` floats, blocks before `j` written.
 #[inline(always)]
-fn window_parents<const B: usize>(
+unsafe fn window_parents<const B: usize>(
     ptr: [*mut f32; 12],
     pv: __m512i,
     w: usize,
@@ -241,10 +254,12 @@ unsafe fn pair(a: *const f32, b: *const f32, at: __m512i) -> __m512 {
     avx512!(_mm512_permutex2var_ps(_mm512_loadu_ps(a), at, _mm512_loadu_ps(b)))
 }
 
-/// Any order, one record per joint (see the module notes). `n ≤ parents.len()`, and every
-/// pointer is valid for `n` floats.
+/// Any order, one record per joint (see the module notes).
+///
+/// # Safety
+/// As for [`chain_levels`].
 #[inline(always)]
-fn chain_records<P: Precision>(ptr: [*mut f32; 12], parents: &[u16], from: usize, n: usize) {
+unsafe fn chain_records<P: Precision>(ptr: [*mut f32; 12], parents: &[u16], from: usize, n: usize) {
     // Slots `0..RING` hold joint `k`'s record at `k % RING`; slot `RING` is scratch for a
     // far parent's record.
     let mut ring = [const { MaybeUninit::<__m512>::uninit() }; RING + 1];
@@ -284,7 +299,8 @@ fn chain_records<P: Precision>(ptr: [*mut f32; 12], parents: &[u16], from: usize
                     avx512!(_mm512_store_ps(scratch, _mm512_loadu_ps(r.as_ptr())));
                     scratch
                 };
-                product::<P>(parent, local)
+                // SAFETY: `parent` is a ring slot: 16 floats on a 64-byte boundary.
+                avx512!(product::<P>(parent, local))
             } else {
                 // A root (or a parent not before the joint): the model is the local.
                 local
@@ -306,8 +322,11 @@ fn chain_records<P: Precision>(ptr: [*mut f32; 12], parents: &[u16], from: usize
 /// column `k` of the product is `P₀·L₀ₖ + P₁·L₁ₖ + P₂·L₂ₖ` (plus `P₃` for the translation),
 /// with `Pᵢ` the parent's column `i` broadcast to every 128-bit block and `Lᵢₖ` the local's
 /// row `i` spread across the blocks, summed in `affine_mul`'s order.
+///
+/// # Safety
+/// `parent` is valid for reads of 16 floats and 64-byte aligned.
 #[inline(always)]
-fn product<P: Precision>(parent: *const f32, local: __m512) -> __m512 {
+unsafe fn product<P: Precision>(parent: *const f32, local: __m512) -> __m512 {
     // SAFETY of the loads: `parent` points at 16 floats on a 64-byte boundary (the callers'
     // ring slots), so each 128-bit column load is inside it and aligned.
     let c0 = F32x16(avx512!(_mm512_broadcast_f32x4(_mm_load_ps(parent))));
