@@ -106,6 +106,24 @@ fn run_single(k: Kernels, sk: &Skeleton<'_>, pose: &Soa<10>) -> Soa<12> {
     out
 }
 
+/// `full` with joints `from..to` cleared to NaN and then updated by a sub-range job.
+fn rerun_sub_range(
+    k: Kernels,
+    sk: &Skeleton<'_>,
+    pose: &Soa<10>,
+    full: &Soa<12>,
+    (from, to): (usize, usize),
+) -> Soa<12> {
+    let mut part = full.clone();
+    for c in part.c.iter_mut() {
+        c[from..to].fill(f32::NAN);
+    }
+    let mut job = LocalToModelJob::new(sk, trs(pose), part.affines_mut());
+    (job.from, job.to) = (from, to);
+    job.run_with(k).unwrap();
+    part
+}
+
 #[test]
 fn matches_the_reference_on_every_backend() {
     let mut rng = Rng(3);
@@ -241,13 +259,7 @@ fn every_parent_layout_matches_the_reference_and_scalar() {
             // Sub-ranges starting inside a level and a block: parents before `from` come
             // from the earlier full update, and the joints get the same bits as in it.
             for (from, to) in [(5, n), (77, 500), (300, 301), (n - 20, n)] {
-                let mut part = got.clone();
-                for c in part.c.iter_mut() {
-                    c[from..to].fill(f32::NAN);
-                }
-                let mut job = LocalToModelJob::new(&sk, trs(&pose), part.affines_mut());
-                (job.from, job.to) = (from, to);
-                job.run_with(k).unwrap();
+                let part = rerun_sub_range(k, &sk, &pose, &got, (from, to));
                 assert_bit_identical(&part, &got, &format!("{k:?} {name} {from}..{to}"));
             }
         }
@@ -288,15 +300,7 @@ fn a_sub_range_updates_only_its_joints() {
     let pose = random_pose(&mut rng, 80);
     for k in every_backend() {
         let full = run_single(k, &sk, &pose);
-        let mut part = full.clone();
-        for c in part.c.iter_mut() {
-            for v in &mut c[30..60] {
-                *v = f32::NAN;
-            }
-        }
-        let mut job = LocalToModelJob::new(&sk, trs(&pose), part.affines_mut());
-        (job.from, job.to) = (30, 60);
-        job.run_with(k).unwrap();
+        let part = rerun_sub_range(k, &sk, &pose, &full, (30, 60));
         assert_bit_identical(&part, &full, &format!("{k:?}"));
     }
 }
@@ -496,20 +500,14 @@ proptest::proptest! {
         let (a, b) = ((cut.0 * n as f64) as usize, (cut.1 * n as f64) as usize);
         let (from, to) = (a.min(b), a.max(b));
         for k in every_backend_and_mode() {
-            let mut got = run_single(k, &sk, &pose);
+            let got = run_single(k, &sk, &pose);
             let e = max_error(&got, &want);
             proptest::prop_assert!(e < 2e-5, "{:?}: {:e}", k, e);
             if k.precision() == quatlanes::Mode::Deterministic {
                 assert_bit_identical(&got, &scalar, &format!("{k:?}"));
             }
-            let before = got.clone();
-            for c in got.c.iter_mut() {
-                c[from..to].fill(f32::NAN);
-            }
-            let mut job = LocalToModelJob::new(&sk, trs(&pose), got.affines_mut());
-            (job.from, job.to) = (from, to);
-            job.run_with(k).unwrap();
-            assert_bit_identical(&got, &before, &format!("{k:?} {from}..{to}"));
+            let part = rerun_sub_range(k, &sk, &pose, &got, (from, to));
+            assert_bit_identical(&part, &got, &format!("{k:?} {from}..{to}"));
         }
     }
 }
