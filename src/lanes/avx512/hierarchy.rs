@@ -49,16 +49,15 @@ pub(super) fn local_to_model<P: Precision>(
     (from, to): (usize, usize),
     level_order: bool,
 ) {
+    let n = models.iter().map(|m| m.len()).min().unwrap_or(0).min(parents.len()).min(to);
     if level_order {
-        let n = models.iter().map(|m| m.len()).chain(locals.iter().map(|l| l.len())).min();
-        let n = n.unwrap_or(0).min(parents.len()).min(to);
+        let n = locals.iter().map(|l| l.len()).fold(n, usize::min);
         let ptr = models.each_mut().map(|m| m.as_mut_ptr());
         // SAFETY: `n` is at most every slice's length and `parents.len()`; the model slices
         // are borrowed mutably for the call, the locals shared.
         unsafe { chain_levels::<P>(locals.map(|l| l.as_ptr()), ptr, parents, from, n) }
     } else {
         local_affines(s, locals, models, from, to);
-        let n = models.iter().map(|m| m.len()).min().unwrap_or(0).min(parents.len()).min(to);
         let ptr = models.each_mut().map(|m| m.as_mut_ptr());
         // SAFETY: as above, for the models.
         unsafe { chain_records::<P>(ptr, parents, from, n) }
