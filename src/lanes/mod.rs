@@ -377,6 +377,38 @@ impl<'a, const I: usize> Rows<'a, I> {
     }
 }
 
+/// `I` equally long output rows of `f32` written a chunk at a time, [`Rows`]' counterpart:
+/// one comparison per chunk instead of a range check (and its branches) per row.
+#[derive(Debug)]
+pub(crate) struct RowsMut<'a, const I: usize> {
+    rows: [&'a mut [f32]; I],
+    len: usize,
+}
+
+impl<'a, const I: usize> RowsMut<'a, I> {
+    /// The rows, written up to the shortest one's length.
+    #[inline(always)]
+    pub(crate) fn new(rows: [&'a mut [f32]; I]) -> Self {
+        let len = rows.iter().map(|r| r.len()).min().unwrap_or(0);
+        RowsMut { rows, len }
+    }
+
+    /// Writes `v` to values `j..j + len` of every row (`len ≤ LANES`: whole vectors, or
+    /// the first `len` lanes when shorter); nothing where the range is not inside the rows.
+    #[inline(always)]
+    pub(crate) fn store<S: Simd>(&mut self, s: S, j: usize, len: usize, v: [S::V; I]) {
+        let len = len.min(S::LANES);
+        if j > self.len || self.len - j < len {
+            return;
+        }
+        for (v, x) in v.into_iter().zip(self.rows.iter_mut()) {
+            // SAFETY: `j + len <= self.len`, and every row holds at least `self.len` values.
+            let x = unsafe { x.get_unchecked_mut(j..j + len) };
+            if len == S::LANES { s.store(v, x) } else { s.store_partial(v, x) }
+        }
+    }
+}
+
 /// The length of the shortest stream (0 for no streams).
 #[inline(always)]
 fn shortest<const I: usize, const O: usize>(

@@ -5,7 +5,7 @@
 
 use crate::dispatch::Kernel;
 use crate::kernels::algebra::{quat_dot, quat_mul};
-use crate::lanes::{Precision, Simd, Vector};
+use crate::lanes::{Precision, Rows, RowsMut, Simd, Vector};
 use crate::soa::{Trs, TrsMut, expect_len};
 use crate::{Error, Kernels};
 
@@ -157,12 +157,7 @@ struct Blend<'a> {
 /// The 10 components of a pose for joints `j..j + len`.
 #[inline(always)]
 fn load_pose<S: Simd>(s: S, pose: &Trs<'_>, j: usize, len: usize) -> [S::V; 10] {
-    let mut v = [s.splat(0.0); 10];
-    for (v, x) in v.iter_mut().zip(pose.c.iter()) {
-        let x = x.get(j..j + len).unwrap_or_default();
-        *v = if len == S::LANES { s.load(x) } else { s.load_partial(x) };
-    }
-    v
+    Rows::new(pose.c).load(s, j, len)
 }
 
 /// A layer's weight for joints `j..j + len`.
@@ -198,8 +193,9 @@ impl Kernel for Blend<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        let Blend { layers, additive, rest, threshold, rest_needed, mut out } = self;
+        let Blend { layers, additive, rest, threshold, rest_needed, out } = self;
         let n = rest.len();
+        let mut out = RowsMut::new(out);
         let zero = s.splat(0.0);
         let one = s.splat(1.0);
         let mut j = 0;
@@ -266,10 +262,7 @@ impl Kernel for Blend<'_> {
                     *p = *p * P::mul_add(x, w, u);
                 }
             }
-            for (o, v) in out.iter_mut().zip(pose) {
-                let o = o.get_mut(j..j + len).unwrap_or_default();
-                if len == S::LANES { s.store(v, o) } else { s.store_partial(v, o) }
-            }
+            out.store(s, j, len, pose);
             j += len;
         }
     }

@@ -250,12 +250,13 @@ impl Records {
     /// Lane `i`'s record (`i < LANES`).
     #[inline(always)]
     pub(super) fn get(&self, i: usize) -> PaletteMatrix {
-        let l = self.lanes;
+        let l = self.lanes.max(1);
         let mut rec = [0.0f32; 16];
-        for (b, d) in rec.chunks_mut(l).enumerate() {
+        // Whole runs copied at once: vector moves, not a float at a time.
+        for (b, d) in rec.chunks_exact_mut(l).enumerate() {
             let at = b * l * l + i * l;
-            for (d, x) in d.iter_mut().zip(self.runs.get(at..at + l).unwrap_or_default()) {
-                *d = *x;
+            if let Some(x) = self.runs.get(at..at + l) {
+                d.copy_from_slice(x);
             }
         }
         PaletteMatrix(rec)

@@ -11,7 +11,7 @@ use super::clip::{ChannelKind, Clip, Interpolation, Interpolations};
 use crate::dispatch::Kernel;
 use crate::kernels::algebra::quat_normalize;
 use crate::kernels::interpolate::{Interpolation as _, Nlerp, Slerp, SlerpFast};
-use crate::lanes::{MAX_LANES, Precision, Rows, Simd, Vector};
+use crate::lanes::{MAX_LANES, Precision, Rows, RowsMut, Simd, Vector};
 use crate::soa::{TrsMut, expect_len};
 use crate::{Error, Kernels};
 
@@ -268,17 +268,15 @@ impl Kernel for Single<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        let Single { clip, segment, rotation, mut out } = self;
+        let Single { clip, segment, rotation, out } = self;
         let n = clip.joints();
         let linear = linear_rows(&clip, &segment);
+        let mut out = RowsMut::new(out);
         let mut j = 0;
         while j < n {
             let len = if n - j < S::LANES { n - j } else { S::LANES };
             let r = sample::<S, P>(s, &clip, &segment, linear.as_ref(), rotation, j, len);
-            for (o, v) in out.iter_mut().zip(r) {
-                let o = o.get_mut(j..j + len).unwrap_or_default();
-                if len == S::LANES { s.store(v, o) } else { s.store_partial(v, o) }
-            }
+            out.store(s, j, len, r);
             j += len;
         }
     }
