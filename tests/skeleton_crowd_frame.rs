@@ -297,6 +297,19 @@ fn chunks_match_the_stages_on_every_backend_and_mode() {
 }
 
 #[test]
+fn a_palette_written_with_streaming_stores_matches_the_stages() {
+    // 65 × 257 = 16 705 records: past the 16 384 from which the palette is streamed.
+    let c = random_case(7, 65, 257, 2);
+    for k in every_backend_and_mode() {
+        let want = staged(&c, k, DEFAULT);
+        for chunk in [CrowdFrameJob::default_chunk(65), 17] {
+            let got = framed(&c, k, DEFAULT, chunk, 1);
+            assert_same(&got, &want, &format!("streamed palette, {k:?}, chunk {chunk}"));
+        }
+    }
+}
+
+#[test]
 fn deterministic_backends_agree_bit_for_bit() {
     let c = random_case(11, 37, 45, 2);
     let scalar = framed(&c, Kernels::with_backend(Backend::Scalar).unwrap(), DEFAULT, 16, 0);

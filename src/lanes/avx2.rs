@@ -243,6 +243,18 @@ impl Simd for Avx2 {
         }
     }
     #[inline(always)]
+    fn store_record_streaming(self, rec: &PaletteMatrix, dst: &mut PaletteMatrix) {
+        let (src, out) = (rec.0.as_ptr(), dst.0.as_mut_ptr());
+        // `PaletteMatrix` is `align(64)`, so both halves are 32-byte aligned as `stream_ps`
+        // requires; each pointer covers 16 floats.
+        avx!(_mm256_stream_ps(out, _mm256_loadu_ps(src)));
+        avx!(_mm256_stream_ps(out.add(8), _mm256_loadu_ps(src.add(8))));
+    }
+    #[inline(always)]
+    fn stream_fence(self) {
+        avx!(_mm_sfence())
+    }
+    #[inline(always)]
     fn vectorize<W: WithSimd>(self, w: W) -> W::Output {
         #[target_feature(enable = "avx,avx2,fma")]
         fn run<W: WithSimd>(s: Avx2, w: W) -> W::Output {

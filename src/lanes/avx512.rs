@@ -270,6 +270,15 @@ impl Simd for Avx512 {
         }
     }
     #[inline(always)]
+    fn store_record_streaming(self, rec: &PaletteMatrix, dst: &mut PaletteMatrix) {
+        // `PaletteMatrix` is `align(64)`, the alignment `stream_ps` requires.
+        avx512!(_mm512_stream_ps(dst.0.as_mut_ptr(), _mm512_loadu_ps(rec.0.as_ptr())))
+    }
+    #[inline(always)]
+    fn stream_fence(self) {
+        avx512!(_mm_sfence())
+    }
+    #[inline(always)]
     fn vectorize<W: WithSimd>(self, w: W) -> W::Output {
         #[target_feature(enable = "avx512f")]
         fn run<W: WithSimd>(s: Avx512, w: W) -> W::Output {

@@ -223,6 +223,18 @@ pub(crate) trait Simd: Copy {
         hierarchy::chain_affines::<P>(models, parents, from, to)
     }
 
+    /// Writes `rec` to `dst`: on AVX-512 with a non-temporal store, which writes the whole
+    /// 64-byte line without reading it first, for large outputs written once and read
+    /// later (a crowd's palette, megabytes scattered a record at a time). A job that
+    /// uses it calls [`Simd::stream_fence`] before it returns.
+    #[inline(always)]
+    fn store_record_streaming(self, rec: &PaletteMatrix, dst: &mut PaletteMatrix) {
+        *dst = *rec;
+    }
+    /// Orders this job's streaming stores before every later store (`sfence` on x86).
+    #[inline(always)]
+    fn stream_fence(self) {}
+
     /// Loads up to `LANES` values, padding with zeros (the last, partial chunk).
     #[inline(always)]
     fn load_partial(self, src: &[f32]) -> Self::V {

@@ -1,7 +1,7 @@
 //! The SSE2 backend: four `f32` lanes in `__m128`. SSE2 is part of the x86-64 baseline, so
 //! this backend is always available there.
 
-use super::{Mask, Simd, Vector, WithSimd};
+use super::{Mask, PaletteMatrix, Simd, Vector, WithSimd};
 use core::arch::x86_64::*;
 use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -204,6 +204,19 @@ impl Simd for Sse2 {
             _mm_storeu_ps(q.add(8), _mm_movelh_ps(t1, t3));
             _mm_storeu_ps(q.add(12), _mm_movehl_ps(t3, t1));
         })
+    }
+    #[inline(always)]
+    fn store_record_streaming(self, rec: &PaletteMatrix, dst: &mut PaletteMatrix) {
+        let (src, out) = (rec.0.as_ptr(), dst.0.as_mut_ptr());
+        for i in 0..4 {
+            // `PaletteMatrix` is `align(64)`, so each quarter is 16-byte aligned as
+            // `stream_ps` requires; each pointer covers 16 floats.
+            sse!(_mm_stream_ps(out.add(4 * i), _mm_loadu_ps(src.add(4 * i))));
+        }
+    }
+    #[inline(always)]
+    fn stream_fence(self) {
+        sse!(_mm_sfence())
     }
     #[inline(always)]
     fn vectorize<W: WithSimd>(self, w: W) -> W::Output {

@@ -14,7 +14,7 @@ use super::{
 };
 use crate::dispatch::Kernel;
 use crate::kernels::algebra::affine_mul;
-use crate::lanes::{Precision, Simd};
+use crate::lanes::{Precision, Rows, Simd};
 use crate::soa::{Affines, AffinesMut, Trs, TrsMut, expect_len};
 use crate::{Error, Kernels};
 
@@ -54,6 +54,11 @@ pub struct CrowdFrameLayer<'a> {
 /// [`LbsJob`](super::LbsJob) and [`DualQuatPaletteJob`](super::DualQuatPaletteJob) take. The
 /// optional [`models`](Self::models) output is joint-major, as
 /// [`CrowdLocalToModelJob`] writes it. Each stage's numeric behaviour and error bound apply.
+///
+/// A palette of 16 384 records (1 MiB) or more is written with non-temporal (streaming)
+/// stores on SSE2, AVX2 and AVX-512: it goes to memory without first reading each record's
+/// cache line in, as a palette headed for the GPU or for skinning another frame wants, and
+/// is not left in the cache.
 ///
 /// # Scratch
 /// [`scratch`](Self::scratch) holds one chunk's intermediates: it needs at least
@@ -358,6 +363,9 @@ fn components_mut<const K: usize>(region: &mut [f32], cs: usize, e: usize) -> [&
     core::array::from_fn(|_| parts.next().unwrap_or_default().get_mut(..e).unwrap_or_default())
 }
 
+/// Palettes of at least this many records (1 MiB) are written with streaming stores.
+const STREAMED_RECORDS: usize = 1 << 14;
+
 /// One chunk's palette: `palette[(first + c) · joints + j] = models[j · width + c] ·
 /// inverse_binds[j]`, the product of [`SkinningPaletteJob`](super::SkinningPaletteJob) with
 /// the inverse bind broadcast across the chunk's characters.
@@ -376,6 +384,11 @@ impl Kernel for PaletteChunk<'_, '_> {
         let PaletteChunk { models, inverse_binds, width, first, palette } = self;
         let joints = inverse_binds[0].len();
         let lanes = S::LANES;
+        let models = Rows::new(models);
+        // A palette bigger than the L2 cache is written with streaming stores: its records,
+        // scattered a character apart, would otherwise each be read in before being
+        // overwritten whole.
+        let stream = palette.len() >= STREAMED_RECORDS;
         for j in 0..joints {
             let mut ib = [s.splat(0.0); 12];
             for (v, x) in ib.iter_mut().zip(&inverse_binds) {
@@ -385,19 +398,22 @@ impl Kernel for PaletteChunk<'_, '_> {
             while c < width {
                 let len = lanes.min(width - c);
                 let at = j * width + c;
-                let mut m = [s.splat(0.0); 12];
-                for (v, x) in m.iter_mut().zip(&models) {
-                    let x = x.get(at..at + len).unwrap_or_default();
-                    *v = if len == lanes { s.load(x) } else { s.load_partial(x) };
-                }
+                let m = models.load(s, at, len);
                 let records = Records::new(s, &affine_mul::<S::V, P>(m, ib));
                 for l in 0..len {
                     if let Some(r) = palette.get_mut((first + c + l) * joints + j) {
-                        *r = records.get(l);
+                        if stream {
+                            s.store_record_streaming(&records.get(l), r);
+                        } else {
+                            *r = records.get(l);
+                        }
                     }
                 }
                 c += len;
             }
+        }
+        if stream {
+            s.stream_fence();
         }
     }
 }
