@@ -297,15 +297,16 @@ impl Kernel for Crowd<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
-        let Crowd { clip, times, wrap, rotation, mut out } = self;
+        let Crowd { clip, times, wrap, rotation, out } = self;
         let lanes = S::LANES;
         let (joints, chars) = (clip.joints(), times.len());
+        let mut out = RowsMut::new(out);
         // Tile layout: one `lanes × lanes` block per component, row `ch` (a character) holding
-        // that component for the tile's joints; its transpose has one row per joint, the
-        // characters side by side, as the joint-major output wants them.
+        // that component for the tile's joints; its transpose (`columns`) has one row per
+        // joint, the characters side by side, as the joint-major output wants them.
         let block = lanes * lanes;
         let mut tile = [0.0f32; TILE];
-        let mut columns = [0.0f32; MAX_LANES * MAX_LANES];
+        let mut columns = [0.0f32; TILE];
         let mut segments = [Segment::default(); MAX_LANES];
         let mut linear = [None; MAX_LANES];
         let mut c0 = 0;
@@ -319,29 +320,40 @@ impl Kernel for Crowd<'_> {
             let mut j0 = 0;
             while j0 < joints {
                 let nj = if joints - j0 < lanes { joints - j0 } else { lanes };
+                let mut rows_of = RowsMut::new(blocks_mut(&mut tile, block));
                 for (ch, (seg, rows)) in segments.iter().zip(&linear).enumerate().take(nc) {
                     let r = sample::<S, P>(s, &clip, seg, rows.as_ref(), rotation, j0, nj);
-                    for (c, v) in r.into_iter().enumerate() {
-                        s.store(v, tile.get_mut(c * block + ch * lanes..).unwrap_or_default());
-                    }
+                    rows_of.store(s, ch * lanes, lanes, r);
                 }
                 // Rows `ch ≥ nc` of a block hold an earlier chunk's characters (or zeros):
                 // they land in lanes that are not stored.
-                for (c, o) in out.iter_mut().enumerate() {
-                    let rows = tile.get(c * block..(c + 1) * block).unwrap_or_default();
-                    s.transpose_block(rows, &mut columns);
-                    for jj in 0..nj {
-                        let v = s.load(columns.get(jj * lanes..).unwrap_or_default());
-                        let at = (j0 + jj) * chars + c0;
-                        let o = o.get_mut(at..at + nc).unwrap_or_default();
-                        if nc == lanes { s.store(v, o) } else { s.store_partial(v, o) }
-                    }
+                let pairs = tile.chunks_exact(block).zip(columns.chunks_exact_mut(block));
+                for (rows, cols) in pairs.take(10) {
+                    s.transpose_block(rows, cols);
+                }
+                let cols = Rows::new(blocks(&columns, block));
+                for jj in 0..nj {
+                    out.store(s, (j0 + jj) * chars + c0, nc, cols.load(s, jj * lanes, lanes));
                 }
                 j0 += nj;
             }
             c0 += nc;
         }
     }
+}
+
+/// The first ten `block`-float blocks of `tile`, one per component.
+#[inline(always)]
+fn blocks(tile: &[f32], block: usize) -> [&[f32]; 10] {
+    let mut parts = tile.chunks_exact(block.max(1));
+    core::array::from_fn(|_| parts.next().unwrap_or_default())
+}
+
+/// The mutable form of [`blocks`].
+#[inline(always)]
+fn blocks_mut(tile: &mut [f32], block: usize) -> [&mut [f32]; 10] {
+    let mut parts = tile.chunks_exact_mut(block.max(1));
+    core::array::from_fn(|_| parts.next().unwrap_or_default())
 }
 
 /// The rows of keys `seg.k0` and `seg.k1` for every component — translation's three of
