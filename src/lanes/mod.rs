@@ -44,8 +44,8 @@ pub(crate) use precision::{Exact, Fast, Precision};
 pub(crate) use scalar::Scalar;
 #[cfg(all(target_arch = "wasm32", target_feature = "simd128"))]
 pub(crate) use simd128::Simd128;
-pub(crate) use skin::map_skin;
 pub use skin::{PaletteDualQuat, PaletteMatrix};
+pub(crate) use skin::{gather_dual_quat_slots, map_skin};
 #[cfg(target_arch = "x86_64")]
 pub(crate) use sse2::Sse2;
 

@@ -131,6 +131,26 @@ pub(super) fn gather_dual_quats_lanewise<S: Simd>(
     out.load(s)
 }
 
+/// [`Simd::gather_dual_quats`] for each of `K` slots, written in place into the caller's
+/// `slots`, which the result borrows: a zero-filled `[[V; 8]; K]` (2 KiB with AVX-512, kept
+/// on the stack) compiled to a `memset` call per chunk before the gathers overwrote it, and
+/// returning the array by value to a `memmove`.
+#[inline(always)]
+pub(crate) fn gather_dual_quat_slots<'s, S: Simd, const K: usize>(
+    s: S,
+    palette: &[PaletteDualQuat],
+    joints: &[&[u16]; K],
+    slots: &'s mut [MaybeUninit<[S::V; 8]>; K],
+) -> &'s [[S::V; 8]; K] {
+    for (o, j) in slots.iter_mut().zip(joints) {
+        o.write(s.gather_dual_quats(palette, j));
+    }
+    // SAFETY: the loop wrote all `K` entries (`slots` and `joints` both have `K`);
+    // `MaybeUninit<T>` has the layout of `T`, so the arrays have the same layout, and the
+    // shared borrow keeps `slots` from being written while it lives.
+    unsafe { &*slots.as_ptr().cast::<[[S::V; 8]; K]>() }
+}
+
 /// The chunk loop of the skinning jobs over SoA streams, like [`map`](super::map): `f` gets
 /// one chunk's joint-index and weight slices (for [`Simd::blend_matrices`] and
 /// [`Simd::gather_dual_quats`], at most `LANES` long) and its loaded input vectors, and

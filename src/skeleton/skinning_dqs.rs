@@ -11,6 +11,7 @@ use crate::kernels::quat_matrix::mat3_to_quat;
 use crate::lanes::{self, MAX_LANES, Precision, Simd, Vector};
 use crate::soa::expect_len;
 use crate::{Error, Kernels};
+use core::mem::MaybeUninit;
 
 /// The dual-quaternion palette of a matrix palette: `dual_quats[j] = r + ε·½(0, t)·r` with
 /// `r` the unit quaternion of `palette[j]`'s linear part (branch-free Shepperd, `w ≥ 0`, as
@@ -320,13 +321,11 @@ fn blend<S: Simd, P: Precision, const K: usize>(
     weights: &[&[f32]; K],
 ) -> [[S::V; 4]; 2] {
     let zero = s.splat(0.0);
-    let mut dq = [[zero; 8]; K];
+    let mut slots = [const { MaybeUninit::uninit() }; K];
+    let dq = lanes::gather_dual_quat_slots(s, palette, joints, &mut slots);
     let mut w = [zero; K];
-    for (k, (dq, w)) in dq.iter_mut().zip(w.iter_mut()).enumerate() {
-        if let (Some(j), Some(x)) = (joints.get(k), weights.get(k)) {
-            *dq = s.gather_dual_quats(palette, j);
-            *w = s.load(x);
-        }
+    for (w, x) in w.iter_mut().zip(weights) {
+        *w = s.load(x);
     }
     // The pivot: the first slot with the largest weight (`>` keeps the earlier one on ties
     // and when a weight is NaN).
