@@ -223,10 +223,11 @@ pub(crate) trait Simd: Copy {
         hierarchy::chain_affines::<P>(models, parents, from, to)
     }
 
-    /// Writes `rec` to `dst`: on AVX-512 with a non-temporal store, which writes the whole
-    /// 64-byte line without reading it first, for large outputs written once and read
-    /// later (a crowd's palette, megabytes scattered a record at a time). A job that
-    /// uses it calls [`Simd::stream_fence`] before it returns.
+    /// Writes `rec` to `dst`: on SSE2, AVX2 and AVX-512 with non-temporal stores, which
+    /// write the whole 64-byte line without reading it first, for large outputs written
+    /// once and read later (a crowd's palette, megabytes scattered a record at a time); a
+    /// plain copy elsewhere. A job that uses it calls [`Simd::stream_fence`] before it
+    /// returns.
     #[inline(always)]
     fn store_record_streaming(self, rec: &PaletteMatrix, dst: &mut PaletteMatrix) {
         *dst = *rec;
