@@ -310,6 +310,28 @@ fn a_palette_written_with_streaming_stores_matches_the_stages() {
 }
 
 #[test]
+fn nan_and_negative_character_weights_count_as_zero() {
+    let mut zeroed = random_case(8, 11, 37, 2);
+    let mut hostile = random_case(8, 11, 37, 2);
+    let mut rng = Rng(80);
+    for (wz, wh) in zeroed.weights.iter_mut().zip(&mut hostile.weights) {
+        for (z, h) in wz.iter_mut().zip(wh.iter_mut()) {
+            match rng.next_u64() % 4 {
+                0 => (*z, *h) = (0.0, f32::NAN),
+                1 => (*z, *h) = (0.0, -f32::NAN),
+                2 => (*z, *h) = (0.0, -2.5),
+                _ => {}
+            }
+        }
+    }
+    for k in every_backend_and_mode() {
+        let want = framed(&zeroed, k, DEFAULT, 16, 0);
+        let got = framed(&hostile, k, DEFAULT, 16, 0);
+        assert_same(&got, &want, &format!("NaN and negative weights, {k:?}"));
+    }
+}
+
+#[test]
 fn deterministic_backends_agree_bit_for_bit() {
     let c = random_case(11, 37, 45, 2);
     let scalar = framed(&c, Kernels::with_backend(Backend::Scalar).unwrap(), DEFAULT, 16, 0);
