@@ -15,7 +15,7 @@ use super::{
 use crate::dispatch::Kernel;
 use crate::kernels::algebra::affine_mul;
 use crate::lanes::{Precision, Rows, Simd};
-use crate::soa::{Affines, AffinesMut, Trs, TrsMut, expect_len};
+use crate::soa::{Affines, AffinesMut, Trs, TrsMut, components, components_mut, expect_len};
 use crate::{Error, Kernels};
 
 /// One animation layer of a [`CrowdFrameJob`]: a clip every character plays, each at its own
@@ -349,18 +349,6 @@ impl<'a> CrowdFrameJob<'a> {
         }
         Ok(())
     }
-}
-
-/// The first `e` floats of each of the first `K` components (stride `cs`) of `region`.
-fn components<const K: usize>(region: &[f32], cs: usize, e: usize) -> [&[f32]; K] {
-    let mut parts = region.chunks(cs);
-    core::array::from_fn(|_| parts.next().unwrap_or_default().get(..e).unwrap_or_default())
-}
-
-/// The mutable form of [`components`].
-fn components_mut<const K: usize>(region: &mut [f32], cs: usize, e: usize) -> [&mut [f32]; K] {
-    let mut parts = region.chunks_mut(cs);
-    core::array::from_fn(|_| parts.next().unwrap_or_default().get_mut(..e).unwrap_or_default())
 }
 
 /// Palettes of at least this many records (1 MiB) are written with streaming stores.

@@ -12,7 +12,7 @@ use crate::dispatch::Kernel;
 use crate::kernels::algebra::quat_normalize;
 use crate::kernels::interpolate::{Interpolation as _, Nlerp, Slerp, SlerpFast};
 use crate::lanes::{MAX_LANES, Precision, Rows, RowsMut, Simd, Vector};
-use crate::soa::{TrsMut, expect_len};
+use crate::soa::{TrsMut, components, components_mut, expect_len};
 use crate::{Error, Kernels};
 
 /// How LINEAR rotation keys are interpolated. glTF specifies slerp; the others trade exactness
@@ -320,7 +320,7 @@ impl Kernel for Crowd<'_> {
             let mut j0 = 0;
             while j0 < joints {
                 let nj = if joints - j0 < lanes { joints - j0 } else { lanes };
-                let mut rows_of = RowsMut::new(blocks_mut(&mut tile, block));
+                let mut rows_of = RowsMut::new(components_mut(&mut tile, block, block));
                 for (ch, (seg, rows)) in segments.iter().zip(&linear).enumerate().take(nc) {
                     let r = sample::<S, P>(s, &clip, seg, rows.as_ref(), rotation, j0, nj);
                     rows_of.store(s, ch * lanes, lanes, r);
@@ -331,7 +331,7 @@ impl Kernel for Crowd<'_> {
                 for (rows, cols) in pairs.take(10) {
                     s.transpose_block(rows, cols);
                 }
-                let cols = Rows::new(blocks(&columns, block));
+                let cols = Rows::new(components(&columns, block, block));
                 for jj in 0..nj {
                     out.store(s, (j0 + jj) * chars + c0, nc, cols.load(s, jj * lanes, lanes));
                 }
@@ -340,20 +340,6 @@ impl Kernel for Crowd<'_> {
             c0 += nc;
         }
     }
-}
-
-/// The first ten `block`-float blocks of `tile`, one per component.
-#[inline(always)]
-fn blocks(tile: &[f32], block: usize) -> [&[f32]; 10] {
-    let mut parts = tile.chunks_exact(block.max(1));
-    core::array::from_fn(|_| parts.next().unwrap_or_default())
-}
-
-/// The mutable form of [`blocks`].
-#[inline(always)]
-fn blocks_mut(tile: &mut [f32], block: usize) -> [&mut [f32]; 10] {
-    let mut parts = tile.chunks_exact_mut(block.max(1));
-    core::array::from_fn(|_| parts.next().unwrap_or_default())
 }
 
 /// The rows of keys `seg.k0` and `seg.k1` for every component — translation's three of

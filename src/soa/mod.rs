@@ -182,3 +182,22 @@ fn check_lengths(what: &'static str, mut lens: impl Iterator<Item = usize>) -> R
 pub(crate) fn expect_len(what: &'static str, expected: usize, found: usize) -> Result<(), Error> {
     if expected == found { Ok(()) } else { Err(Error::LengthMismatch { what, expected, found }) }
 }
+
+/// The first `e` floats of each of the first `K` components of `region`, laid out
+/// `stride` floats apart (a scratch buffer's or a tile's components).
+#[inline(always)]
+pub(crate) fn components<const K: usize>(region: &[f32], stride: usize, e: usize) -> [&[f32]; K] {
+    let mut parts = region.chunks(stride.max(1));
+    core::array::from_fn(|_| parts.next().unwrap_or_default().get(..e).unwrap_or_default())
+}
+
+/// The mutable form of [`components`].
+#[inline(always)]
+pub(crate) fn components_mut<const K: usize>(
+    region: &mut [f32],
+    stride: usize,
+    e: usize,
+) -> [&mut [f32]; K] {
+    let mut parts = region.chunks_mut(stride.max(1));
+    core::array::from_fn(|_| parts.next().unwrap_or_default().get_mut(..e).unwrap_or_default())
+}

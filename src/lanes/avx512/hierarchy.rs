@@ -2,8 +2,8 @@
 //!
 //! Level order ([`chain_levels`]): sixteen joints side by side in SoA, their parents' models
 //! picked out of the two, four or eight earlier blocks of sixteen that hold them with
-//! two-source permutes, and parents inside the block taken from the block's own results in registers,
-//! round by round. Every load of an earlier block reads exactly what one full store wrote, so
+//! two-source permutes, and parents inside the block taken from the block's own results in
+//! registers, round by round. Every load of an earlier block reads exactly what one full store wrote, so
 //! the store can forward to it.
 //!
 //! Any other order ([`chain_records`]): each joint's model is one 16-float record (a
