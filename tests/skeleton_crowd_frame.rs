@@ -386,7 +386,7 @@ fn sample_f64(clip: &ClipBuf, t: f32, wrap: Wrap, joint: usize) -> [f64; 10] {
             let cn = kind.components();
             for c in 0..cn {
                 r[kind.first_component() + c] =
-                    f64::from(ch.values[(k * cn + c) * v.joints() + joint]);
+                    f64::from(ch.values[(k * cn + c) * v.stride() + joint]);
             }
         }
         r

@@ -763,6 +763,74 @@ fn crowd_backends_are_bit_identical() {
     }
 }
 
+/// `rows` rows of `joints` floats, each followed by `stride − joints` NaNs.
+fn padded(rows: &[f32], joints: usize, stride: usize) -> Vec<f32> {
+    rows.chunks(joints.max(1))
+        .flat_map(|r| r.iter().copied().chain(core::iter::repeat_n(f32::NAN, stride - joints)))
+        .collect()
+}
+
+#[test]
+fn a_strided_clip_samples_bit_for_bit_as_the_packed_one_and_never_reads_its_padding() {
+    let mut rng = Rng(44);
+    for joints in [1usize, 7, 16, 33] {
+        for choice in [[Choice::All(Linear); 3], [Choice::All(CubicSpline); 3], [Choice::Mixed; 3]]
+        {
+            let d = random_data(&mut rng, joints, 4, choice);
+            for stride in [joints + 1, joints + 16, 2 * joints + 5] {
+                let pad = |v: &[Vec<f32>; 3]| v.each_ref().map(|x| padded(x, joints, stride));
+                let (values, ins, outs) = (pad(&d.values), pad(&d.ins), pad(&d.outs));
+                let keys = |i: usize| ChannelKeys {
+                    values: &values[i],
+                    in_tangents: &ins[i],
+                    out_tangents: &outs[i],
+                    ..d.keys(i)
+                };
+                let clip =
+                    Clip::with_stride(joints, stride, &d.times, keys(0), keys(1), keys(2)).unwrap();
+                assert_eq!(clip.stride(), stride);
+                let times: Vec<f32> = (0..5).map(|_| rng.uniform(-0.2, 2.0) as f32).collect();
+                for rot in ROTATIONS {
+                    for k in every_backend_and_mode() {
+                        let what = format!("{k:?} {rot:?} joints={joints} stride={stride}");
+                        let (t, wrap) = (times[0], Wrap::Clamp);
+                        let want = sample(k, d.clip(), t, wrap, rot);
+                        assert_bit_identical(&sample(k, clip, t, wrap, rot), &want, &what);
+                        let want = sample_crowd(k, d.clip(), &times, Wrap::Loop, rot);
+                        let got = sample_crowd(k, clip, &times, Wrap::Loop, rot);
+                        assert_bit_identical(&got, &want, &what);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn owned_clips_pad_rows_that_would_be_a_multiple_of_1_kib_apart_and_align_them() {
+    for (joints, stride) in [
+        (0usize, 0usize),
+        (1, 16),
+        (64, 64),
+        (240, 240),
+        (250, 272),
+        (256, 272),
+        (512, 528),
+        (1024, 1040),
+        (1000, 1008),
+    ] {
+        let pose = Soa::<10>::nans(joints);
+        let clip = ClipBuf::from_poses(&[0.0, 1.0], &[trs(&pose), trs(&pose)], Linear).unwrap();
+        let v = clip.view();
+        assert_eq!((v.joints(), v.stride()), (joints, stride), "{joints} joints");
+        for kind in ChannelKind::ALL {
+            let values = v.channel(kind).values;
+            assert_eq!(values.len(), 2 * kind.components() * stride);
+            assert_eq!(values.as_ptr() as usize % 64, 0, "{joints} joints {kind:?}");
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // The builder.
 
@@ -1076,6 +1144,17 @@ fn clip_rejects_times_not_strictly_increasing() {
 fn clip_rejects_overflowing_sizes() {
     let e = Clip::new(usize::MAX / 2, &[0.0, 1.0], lin(&[]), lin(&[]), lin(&[])).unwrap_err();
     assert!(matches!(e, Error::InvalidArgument { what } if what.contains("overflow")), "{e}");
+}
+
+#[test]
+fn clip_rejects_a_stride_below_the_joint_count() {
+    let t = [0.0f32; 12];
+    let e = Clip::with_stride(2, 1, &[0.0, 1.0], lin(&t[..6]), lin(&t[..8]), lin(&t[..6]));
+    let e = e.unwrap_err();
+    assert!(matches!(e, Error::InvalidArgument { what } if what.contains("stride")), "{e}");
+    // Values for stride 3 where 4 were declared.
+    let e = Clip::with_stride(2, 4, &[0.0], lin(&t[..9]), lin(&t), lin(&t[..12])).unwrap_err();
+    assert_eq!(e, Error::LengthMismatch { what: "translation values", expected: 12, found: 9 });
 }
 
 #[test]

@@ -9,10 +9,16 @@
 //! components) holds its key values key-major, then component, then joint:
 //!
 //! ```text
-//! values[(k · C + c) · J + j]  =  component c of joint j at key k
+//! values[(k · C + c) · R + j]  =  component c of joint j at key k
 //! ```
 //!
-//! so for key `k` every joint's value of one component is a contiguous row. CUBICSPLINE
+//! so for key `k` every joint's value of one component is a contiguous row, rows `R ≥ J`
+//! floats apart (the row stride: `J` for [`Clip::new`], any `R ≥ J` for
+//! [`Clip::with_stride`]; the `R − J` floats after each row are never read). [`ClipBuf`]
+//! starts every row on a 64-byte boundary and, where rows would be a multiple of 1 KiB apart,
+//! pads each by one cache line: the rows a sample reads (20 for a LINEAR clip) would
+//! otherwise all fall into a few sets of the L1 cache and evict each other (measured with
+//! 1 024 joints: sampling twice as slow). CUBICSPLINE
 //! tangents (`in_tangents`, `out_tangents`) use the same layout; they are glTF's tangents,
 //! derivatives with respect to time (units per second), not yet scaled by the key interval.
 //!
@@ -145,12 +151,12 @@ pub enum Interpolations<'a> {
 pub struct ChannelKeys<'a> {
     /// The interpolation mode(s).
     pub interpolation: Interpolations<'a>,
-    /// `K · C · J` values.
+    /// `K · C · R` values (`R` the clip's row stride).
     pub values: &'a [f32],
-    /// `K · C · J` in-tangents if any joint is [`Interpolation::CubicSpline`], else empty.
+    /// `K · C · R` in-tangents if any joint is [`Interpolation::CubicSpline`], else empty.
     /// Joints of other modes have theirs ignored.
     pub in_tangents: &'a [f32],
-    /// `K · C · J` out-tangents, like `in_tangents`.
+    /// `K · C · R` out-tangents, like `in_tangents`.
     pub out_tangents: &'a [f32],
 }
 
@@ -179,6 +185,8 @@ impl<'a> ChannelKeys<'a> {
 #[derive(Clone, Copy, Debug)]
 pub struct Clip<'a> {
     joints: usize,
+    /// Floats from one row of values to the next (≥ `joints`).
+    stride: usize,
     times: &'a [f32],
     channels: [ChannelKeys<'a>; 3],
     /// Per channel kind, the set of modes used.
@@ -186,15 +194,10 @@ pub struct Clip<'a> {
 }
 
 impl<'a> Clip<'a> {
-    /// A clip of `joints` joints with key `times`, checked once.
+    /// A clip of `joints` joints with key `times`, rows packed (`R = joints`), checked once.
     ///
     /// # Errors
-    /// - [`Error::InvalidArgument`] if `times` is empty, holds a value that is not finite
-    ///   (NaN or ±∞), or is not strictly increasing, or if `K · 4 · joints` overflows;
-    /// - [`Error::LengthMismatch`] if a channel's `values` does not hold `K · C · joints`
-    ///   floats, its tangents do not hold that many when a joint of the channel is
-    ///   CUBICSPLINE (or are not empty when none is), or a per-joint interpolation list does
-    ///   not have `joints` entries.
+    /// As [`with_stride`](Self::with_stride) with `stride = joints`.
     pub fn new(
         joints: usize,
         times: &'a [f32],
@@ -202,12 +205,38 @@ impl<'a> Clip<'a> {
         rotation: ChannelKeys<'a>,
         scale: ChannelKeys<'a>,
     ) -> Result<Self, Error> {
+        Clip::with_stride(joints, joints, times, translation, rotation, scale)
+    }
+
+    /// A clip of `joints` joints with key `times` whose value rows are `stride` floats apart
+    /// (see the [module](self) docs), checked once.
+    ///
+    /// # Errors
+    /// - [`Error::InvalidArgument`] if `times` is empty, holds a value that is not finite
+    ///   (NaN or ±∞), or is not strictly increasing, if `stride < joints`, or if
+    ///   `K · 4 · stride` overflows;
+    /// - [`Error::LengthMismatch`] if a channel's `values` does not hold `K · C · stride`
+    ///   floats, its tangents do not hold that many when a joint of the channel is
+    ///   CUBICSPLINE (or are not empty when none is), or a per-joint interpolation list does
+    ///   not have `joints` entries.
+    pub fn with_stride(
+        joints: usize,
+        stride: usize,
+        times: &'a [f32],
+        translation: ChannelKeys<'a>,
+        rotation: ChannelKeys<'a>,
+        scale: ChannelKeys<'a>,
+    ) -> Result<Self, Error> {
         check_times(times)?;
-        let per_key = joints
+        if stride < joints {
+            return Err(Error::InvalidArgument {
+                what: "a clip's row stride is less than its joint count",
+            });
+        }
+        stride
             .checked_mul(4)
             .and_then(|x| x.checked_mul(times.len()))
-            .ok_or(Error::InvalidArgument { what: "keys × components × joints overflows" })?;
-        let _ = per_key;
+            .ok_or(Error::InvalidArgument { what: "keys × components × stride overflows" })?;
         let channels = [translation, rotation, scale];
         for kind in ChannelKind::ALL {
             let ch = kind.pick(&channels);
@@ -215,25 +244,36 @@ impl<'a> Clip<'a> {
             if let Interpolations::PerJoint(m) = ch.interpolation {
                 expect_len(modes, joints, m.len())?;
             }
-            let n = times.len() * kind.components() * joints;
+            let n = times.len() * kind.components() * stride;
             expect_len(values, n, ch.values.len())?;
             let cubic = ch.modes() & Interpolation::CubicSpline.bit() != 0;
             let tangents = if cubic { n } else { 0 };
             expect_len(ins, tangents, ch.in_tangents.len())?;
             expect_len(outs, tangents, ch.out_tangents.len())?;
         }
-        Ok(Clip::trusted(joints, times, channels))
+        Ok(Clip::trusted(joints, stride, times, channels))
     }
 
     /// A clip from parts already known to be valid.
-    pub(crate) fn trusted(joints: usize, times: &'a [f32], channels: [ChannelKeys<'a>; 3]) -> Self {
+    pub(crate) fn trusted(
+        joints: usize,
+        stride: usize,
+        times: &'a [f32],
+        channels: [ChannelKeys<'a>; 3],
+    ) -> Self {
         let modes = channels.map(|c| c.modes());
-        Clip { joints, times, channels, modes }
+        Clip { joints, stride, times, channels, modes }
     }
 
     /// The number of joints.
     pub fn joints(&self) -> usize {
         self.joints
+    }
+
+    /// Floats from one row of values (or tangents) to the next: `R` in the [module](self)
+    /// docs' layout.
+    pub fn stride(&self) -> usize {
+        self.stride
     }
 
     /// The number of keys (at least 1).
@@ -291,6 +331,7 @@ pub use owned::{ClipBuf, ClipBuilder, Track};
 mod owned {
     use super::{ChannelKeys, ChannelKind, Clip, Interpolation, Interpolations};
     use crate::Error;
+    use crate::lanes::aligned::{Chunk, floats, floats_mut};
     use crate::reference::{Quat, quat_slerp};
     use crate::soa::Trs;
     use alloc::vec;
@@ -302,9 +343,10 @@ mod owned {
         /// `None`: every joint in `uniform`.
         per_joint: Option<Vec<Interpolation>>,
         uniform: Interpolation,
-        values: Vec<f32>,
-        in_tangents: Vec<f32>,
-        out_tangents: Vec<f32>,
+        /// Rows of the clip's stride, 64-byte aligned (as are the tangents').
+        values: Vec<Chunk>,
+        in_tangents: Vec<Chunk>,
+        out_tangents: Vec<Chunk>,
     }
 
     impl OwnedChannel {
@@ -314,11 +356,24 @@ mod owned {
                     Some(m) => Interpolations::PerJoint(m),
                     None => Interpolations::All(self.uniform),
                 },
-                values: &self.values,
-                in_tangents: &self.in_tangents,
-                out_tangents: &self.out_tangents,
+                values: floats(&self.values),
+                in_tangents: floats(&self.in_tangents),
+                out_tangents: floats(&self.out_tangents),
             }
         }
+    }
+
+    /// The row stride of an owned clip of `joints` joints: whole cache lines, plus one where
+    /// rows would otherwise be a multiple of 1 KiB apart (see the [module](super) docs).
+    fn row_stride(joints: usize) -> usize {
+        let lines = joints.div_ceil(16);
+        let lines = if lines > 0 && lines.is_multiple_of(16) { lines + 1 } else { lines };
+        lines * 16
+    }
+
+    /// Zeroed storage for `rows` rows of `stride` floats (a multiple of 16).
+    fn zeroed_rows(rows: usize, stride: usize) -> Vec<Chunk> {
+        vec![Chunk::default(); rows * (stride / 16)]
     }
 
     /// An owned clip (feature `alloc`), made by [`ClipBuilder`] or [`ClipBuf::from_poses`];
@@ -326,6 +381,7 @@ mod owned {
     #[derive(Clone, Debug, PartialEq)]
     pub struct ClipBuf {
         joints: usize,
+        stride: usize,
         times: Vec<f32>,
         channels: [OwnedChannel; 3],
     }
@@ -333,7 +389,8 @@ mod owned {
     impl ClipBuf {
         /// The view sampling jobs take.
         pub fn view(&self) -> Clip<'_> {
-            Clip::trusted(self.joints, &self.times, self.channels.each_ref().map(|c| c.view()))
+            let channels = self.channels.each_ref().map(|c| c.view());
+            Clip::trusted(self.joints, self.stride, &self.times, channels)
         }
 
         /// A clip from whole poses at shared key times, every channel in one mode (STEP or
@@ -363,14 +420,18 @@ mod owned {
             for p in poses {
                 crate::soa::expect_len("pose", joints, p.len())?;
             }
+            let stride = row_stride(joints);
             let channels = ChannelKind::ALL.map(|kind| {
-                let first = kind.first_component();
-                let mut values = Vec::with_capacity(times.len() * kind.components() * joints);
-                for p in poses {
-                    for c in 0..kind.components() {
-                        values.extend_from_slice(
-                            p.components().get(first + c).copied().unwrap_or_default(),
-                        );
+                let (first, comps) = (kind.first_component(), kind.components());
+                let mut values = zeroed_rows(times.len() * comps, stride);
+                let rows = floats_mut(&mut values).chunks_exact_mut(stride.max(1));
+                let sources = poses
+                    .iter()
+                    .flat_map(|p| (0..comps).map(move |c| p.components().get(first + c).copied()));
+                for (row, source) in rows.zip(sources) {
+                    let source = source.unwrap_or_default();
+                    if let Some(row) = row.get_mut(..source.len()) {
+                        row.copy_from_slice(source);
                     }
                 }
                 OwnedChannel {
@@ -381,7 +442,7 @@ mod owned {
                     out_tangents: Vec::new(),
                 }
             });
-            Ok(ClipBuf { joints, times: times.to_vec(), channels })
+            Ok(ClipBuf { joints, stride, times: times.to_vec(), channels })
         }
     }
 
@@ -506,12 +567,13 @@ mod owned {
             if times.is_empty() {
                 times.push(0.0);
             }
-            let channels = ChannelKind::ALL.map(|kind| self.channel(kind, &times));
-            Ok(ClipBuf { joints, times, channels })
+            let stride = row_stride(joints);
+            let channels = ChannelKind::ALL.map(|kind| self.channel(kind, &times, stride));
+            Ok(ClipBuf { joints, stride, times, channels })
         }
 
         /// Evaluates every track of `kind` (and the rest pose for joints without one) at `times`.
-        fn channel(&self, kind: ChannelKind, times: &[f32]) -> OwnedChannel {
+        fn channel(&self, kind: ChannelKind, times: &[f32], stride: usize) -> OwnedChannel {
             let joints = self.rest.len();
             let comps = kind.components();
             let tracks: Vec<&Track<'a>> = self.tracks.iter().filter(|t| t.kind == kind).collect();
@@ -525,18 +587,23 @@ mod owned {
             };
             let mut per_joint = uniform.is_none().then(|| vec![Interpolation::Step; joints]);
             let cubic = modes & Interpolation::CubicSpline.bit() != 0;
-            let n = times.len() * comps * joints;
-            let mut values = vec![0.0f32; n];
-            let (mut ins, mut outs) =
-                if cubic { (vec![0.0f32; n], vec![0.0f32; n]) } else { (Vec::new(), Vec::new()) };
-            let at = |k: usize, c: usize, j: usize| (k * comps + c) * joints + j;
+            let rows = times.len() * comps;
+            let mut values = zeroed_rows(rows, stride);
+            let (mut ins, mut outs) = if cubic {
+                (zeroed_rows(rows, stride), zeroed_rows(rows, stride))
+            } else {
+                (Vec::new(), Vec::new())
+            };
+            let (values_f, ins_f, outs_f) =
+                (floats_mut(&mut values), floats_mut(&mut ins), floats_mut(&mut outs));
+            let at = |k: usize, c: usize, j: usize| (k * comps + c) * stride + j;
             // The rest pose for every joint first; tracks overwrite their joints.
             let first = kind.first_component();
             for c in 0..comps {
                 let rest = self.rest.components().get(first + c).copied().unwrap_or_default();
                 for (j, r) in rest.iter().enumerate() {
                     for k in 0..times.len() {
-                        if let Some(v) = values.get_mut(at(k, c, j)) {
+                        if let Some(v) = values_f.get_mut(at(k, c, j)) {
                             *v = *r;
                         }
                     }
@@ -551,13 +618,13 @@ mod owned {
                     let parts = key.value.iter().zip(&key.in_tangent).zip(&key.out_tangent);
                     for (c, ((value, in_tangent), out_tangent)) in parts.enumerate().take(comps) {
                         let i = at(k, c, t.joint);
-                        if let Some(v) = values.get_mut(i) {
+                        if let Some(v) = values_f.get_mut(i) {
                             *v = *value as f32;
                         }
-                        if let Some(v) = ins.get_mut(i) {
+                        if let Some(v) = ins_f.get_mut(i) {
                             *v = *in_tangent as f32;
                         }
-                        if let Some(v) = outs.get_mut(i) {
+                        if let Some(v) = outs_f.get_mut(i) {
                             *v = *out_tangent as f32;
                         }
                     }

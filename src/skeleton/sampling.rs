@@ -348,7 +348,7 @@ impl Kernel for Crowd<'_> {
 ///
 /// Found once per sample, they make a chunk's 20 loads cost one range check, not one each.
 fn linear_rows<'a>(clip: &Clip<'a>, seg: &Segment) -> Option<Rows<'a, 20>> {
-    let n = clip.joints();
+    let (n, stride) = (clip.joints(), clip.stride());
     let mut rows: [&[f32]; 20] = [&[]; 20];
     let mut slots = rows.iter_mut();
     for (kind, c) in
@@ -360,7 +360,7 @@ fn linear_rows<'a>(clip: &Clip<'a>, seg: &Segment) -> Option<Rows<'a, 20>> {
         let values = clip.channel(kind).values;
         for k in [seg.k0, seg.k1] {
             for i in 0..c {
-                let start = (k * c + i) * n;
+                let start = (k * c + i) * stride;
                 *slots.next()? = values.get(start..start + n)?;
             }
         }
@@ -442,19 +442,19 @@ const STEP: u8 = Interpolation::Step.bit();
 const LINEAR: u8 = Interpolation::Linear.bit();
 const CUBIC: u8 = Interpolation::CubicSpline.bit();
 
-/// Key `k`'s `C` component rows for joints `j..j + len`.
+/// Key `k`'s `C` component rows (`stride` floats apart) for joints `j..j + len`.
 #[inline(always)]
 fn key<S: Simd, const C: usize>(
     s: S,
     data: &[f32],
-    joints: usize,
+    stride: usize,
     k: usize,
     j: usize,
     len: usize,
 ) -> [S::V; C] {
     let mut v = [s.splat(0.0); C];
     for (c, v) in v.iter_mut().enumerate() {
-        let start = (k * C + c) * joints + j;
+        let start = (k * C + c) * stride + j;
         let x = data.get(start..start + len).unwrap_or_default();
         *v = if len == S::LANES { s.load(x) } else { s.load_partial(x) };
     }
@@ -514,11 +514,11 @@ fn cubic<S: Simd, P: Precision, const C: usize>(
     len: usize,
 ) -> [S::V; C] {
     let ch = clip.channel(kind);
-    let n = clip.joints();
-    let v0 = key::<S, C>(s, ch.values, n, seg.k0, j, len);
-    let b0 = key::<S, C>(s, ch.out_tangents, n, seg.k0, j, len);
-    let v1 = key::<S, C>(s, ch.values, n, seg.k1, j, len);
-    let a1 = key::<S, C>(s, ch.in_tangents, n, seg.k1, j, len);
+    let stride = clip.stride();
+    let v0 = key::<S, C>(s, ch.values, stride, seg.k0, j, len);
+    let b0 = key::<S, C>(s, ch.out_tangents, stride, seg.k0, j, len);
+    let v1 = key::<S, C>(s, ch.values, stride, seg.k1, j, len);
+    let a1 = key::<S, C>(s, ch.in_tangents, stride, seg.k1, j, len);
     hermite::<S, P, C>(s, seg.hermite, v0, b0, v1, a1)
 }
 
@@ -534,14 +534,14 @@ fn sample_vec3<S: Simd, P: Precision>(
 ) -> [S::V; 3] {
     let ch = clip.channel(kind);
     let modes = clip.modes(kind);
-    let n = clip.joints();
+    let stride = clip.stride();
     if modes == STEP {
-        return key::<S, 3>(s, ch.values, n, seg.step, j, len);
+        return key::<S, 3>(s, ch.values, stride, seg.step, j, len);
     }
     let mut out = [s.splat(0.0); 3];
     if modes & LINEAR != 0 {
-        let a = key::<S, 3>(s, ch.values, n, seg.k0, j, len);
-        let b = key::<S, 3>(s, ch.values, n, seg.k1, j, len);
+        let a = key::<S, 3>(s, ch.values, stride, seg.k0, j, len);
+        let b = key::<S, 3>(s, ch.values, stride, seg.k1, j, len);
         let t = s.splat(seg.s);
         let u = s.splat(1.0) - t;
         for ((o, a), b) in out.iter_mut().zip(a).zip(b) {
@@ -562,7 +562,7 @@ fn sample_vec3<S: Simd, P: Precision>(
         }
     }
     if modes & STEP != 0 {
-        let st = key::<S, 3>(s, ch.values, n, seg.step, j, len);
+        let st = key::<S, 3>(s, ch.values, stride, seg.step, j, len);
         for (o, st) in out.iter_mut().zip(st) {
             *o = S::V::select(is_step, st, *o);
         }
@@ -583,14 +583,14 @@ fn sample_rotation<S: Simd, P: Precision>(
     let kind = ChannelKind::Rotation;
     let ch = clip.channel(kind);
     let modes = clip.modes(kind);
-    let n = clip.joints();
+    let stride = clip.stride();
     if modes == STEP {
-        return key::<S, 4>(s, ch.values, n, seg.step, j, len);
+        return key::<S, 4>(s, ch.values, stride, seg.step, j, len);
     }
     let mut out = [s.splat(0.0); 4];
     if modes & LINEAR != 0 {
-        let a = key::<S, 4>(s, ch.values, n, seg.k0, j, len);
-        let b = key::<S, 4>(s, ch.values, n, seg.k1, j, len);
+        let a = key::<S, 4>(s, ch.values, stride, seg.k0, j, len);
+        let b = key::<S, 4>(s, ch.values, stride, seg.k1, j, len);
         let t = s.splat(seg.s);
         out = match rotation {
             LinearRotation::Slerp => Slerp::eval::<S::V, P>(a, b, t),
@@ -612,7 +612,7 @@ fn sample_rotation<S: Simd, P: Precision>(
         }
     }
     if modes & STEP != 0 {
-        let st = key::<S, 4>(s, ch.values, n, seg.step, j, len);
+        let st = key::<S, 4>(s, ch.values, stride, seg.step, j, len);
         for (o, st) in out.iter_mut().zip(st) {
             *o = S::V::select(is_step, st, *o);
         }
