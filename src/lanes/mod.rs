@@ -49,6 +49,7 @@ pub(crate) use skin::{gather_dual_quat_slots, map_skin};
 #[cfg(target_arch = "x86_64")]
 pub(crate) use sse2::Sse2;
 
+use core::mem::MaybeUninit;
 use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
 /// The widest lane count of any backend; partial chunks are staged in buffers this long.
@@ -375,18 +376,23 @@ impl<'a, const I: usize> Rows<'a, I> {
     /// Values `j..j + len` of every row (`len ≤ LANES`: whole vectors, or zero-padded
     /// partial loads when shorter), or zeros where the range is not inside the rows.
     #[inline(always)]
+    ///
+    /// The vectors are not zero-filled first: with 20 rows that compiled to a `memset` of the
+    /// whole array (640 bytes with AVX2) per chunk before the loads overwrote it.
     pub(crate) fn load<S: Simd>(&self, s: S, j: usize, len: usize) -> [S::V; I] {
-        let mut v = [s.splat(0.0); I];
         let len = len.min(S::LANES);
         if j > self.len || self.len - j < len {
-            return v;
+            return [s.splat(0.0); I];
         }
+        let mut v = [const { MaybeUninit::<S::V>::uninit() }; I];
         for (v, x) in v.iter_mut().zip(&self.rows) {
             // SAFETY: `j + len <= self.len`, and every row holds at least `self.len` values.
             let x = unsafe { x.get_unchecked(j..j + len) };
-            *v = if len == S::LANES { s.load(x) } else { s.load_partial(x) };
+            v.write(if len == S::LANES { s.load(x) } else { s.load_partial(x) });
         }
-        v
+        // SAFETY: the loop wrote all `I` entries (`v` and `self.rows` both have `I`), and
+        // `MaybeUninit<T>` has the layout of `T`.
+        unsafe { core::mem::transmute_copy(&v) }
     }
 }
 
