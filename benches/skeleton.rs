@@ -17,10 +17,10 @@ use criterion::{
 use glam::{Affine3A, Mat3A, Quat, Vec3, Vec3A};
 use quatlanes::reference::{self, Hierarchy, Mat4, Roots};
 use quatlanes::skeleton::{
-    BlendLayer, BlendingJob, ClipBuf, CrowdFrameJob, CrowdFrameLayer, CrowdLocalToModelJob,
-    CrowdSamplingJob, DqsJob, DualQuatPaletteJob, Interpolation, LbsJob, LinearRotation,
-    LocalToModelJob, PaletteDualQuat, PaletteMatrix, SamplingJob, Skeleton, SkinningPaletteJob,
-    Wrap,
+    BlendLayer, BlendingJob, ClipBuf, ClipLayer, CrowdFrameJob, CrowdFrameLayer,
+    CrowdLocalToModelJob, CrowdSamplingJob, DqsJob, DualQuatPaletteJob, Interpolation, LbsJob,
+    LinearRotation, LocalToModelJob, PaletteDualQuat, PaletteMatrix, SampledBlendingJob,
+    SamplingJob, Skeleton, SkinningPaletteJob, Wrap,
 };
 use quatlanes::{AffineBuf, Backend, Kernels, Mode, TrsBuf, Vec3Buf};
 use quatlanes_assets::procedural;
@@ -541,6 +541,13 @@ fn sampling_blending<M: Measurement>(c: &mut Criterion<M>) {
                 SamplingJob::new(b.view(), 0.52, sb.view_mut()).run_with(k).unwrap();
                 let layers = [BlendLayer::new(sa.view(), 0.3), BlendLayer::new(sb.view(), 0.7)];
                 BlendingJob::new(&layers, &[], rest.view(), out.view_mut()).run_with(k).unwrap();
+            });
+            // The same in one pass: no intermediate poses.
+            bench(&mut g, &format!("fused-{label}"), joints, || {
+                let k = black_box(*k);
+                let layers =
+                    [ClipLayer::new(a.view(), 0.37, 0.3), ClipLayer::new(b.view(), 0.52, 0.7)];
+                SampledBlendingJob::new(&layers, rest.view(), out.view_mut()).run_with(k).unwrap();
             });
         }
         let (ga, gb) = (GlamClip::new(&ca), GlamClip::new(&cb));

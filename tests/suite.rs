@@ -31,6 +31,7 @@ mod skeleton_blending;
 mod skeleton_crowd_frame;
 mod skeleton_ik;
 mod skeleton_local_to_model;
+mod skeleton_sampled_blending;
 mod skeleton_sampling;
 mod skeleton_skinning;
 mod soa;

@@ -90,29 +90,9 @@ impl<'a> BlendingJob<'a> {
     /// Checks every failure condition listed on the type.
     pub fn validate(&self) -> Result<(), Error> {
         let n = self.rest_pose.len();
-        expect_len("output", n, self.output.len())?;
-        if !(self.threshold.is_finite() && self.threshold > 0.0) {
-            return Err(Error::InvalidArgument {
-                what: "blending threshold must be finite and > 0",
-            });
-        }
-        for (layers, pose, weights) in [
-            (self.layers, "layer pose", "layer joint weights"),
-            (self.additive, "additive layer pose", "additive layer joint weights"),
-        ] {
-            for l in layers {
-                expect_len(pose, n, l.pose.len())?;
-                if let Some(w) = l.joint_weights {
-                    expect_len(weights, n, w.len())?;
-                }
-                if !(l.weight.is_finite() && l.weight >= 0.0) {
-                    return Err(Error::InvalidArgument {
-                        what: "a layer weight is negative, NaN or infinite",
-                    });
-                }
-            }
-        }
-        Ok(())
+        check_frame(n, self.output.len(), self.threshold)?;
+        check_layers(self.layers, n, "layer pose", "layer joint weights")?;
+        check_layers(self.additive, n, "additive layer pose", "additive layer joint weights")
     }
 
     /// Validates, then runs on the best backend in the deterministic mode.
@@ -123,30 +103,101 @@ impl<'a> BlendingJob<'a> {
     /// Validates, then runs on `kernels`' backend and mode.
     pub fn run_with(self, kernels: Kernels) -> Result<(), Error> {
         self.validate()?;
-        // The rest pose is needed unless no layer has joint weights and the layer weights,
-        // summed in the order the kernel sums them, reach the threshold: a decision for the
-        // whole job, so every backend makes the same one.
-        let mut total: Option<f32> = None;
-        let mut partial = false;
-        for l in self.layers.iter().filter(|l| l.weight != 0.0) {
-            total = Some(total.map_or(l.weight, |t| t + l.weight));
-            partial |= l.joint_weights.is_some();
-        }
-        let rest_needed = partial || !total.is_some_and(|t| t >= self.threshold);
-        kernels.run(Blend {
-            layers: self.layers,
-            additive: self.additive,
-            rest: self.rest_pose,
-            threshold: self.threshold,
-            rest_needed,
-            out: self.output.c,
-        });
+        run(kernels, self.layers, self.additive, self.rest_pose, self.threshold, self.output);
         Ok(())
     }
 }
 
-struct Blend<'a> {
-    layers: &'a [BlendLayer<'a>],
+/// `Ok` if the output has `n` elements and the threshold is finite and > 0.
+pub(super) fn check_frame(n: usize, output: usize, threshold: f32) -> Result<(), Error> {
+    expect_len("output", n, output)?;
+    if !(threshold.is_finite() && threshold > 0.0) {
+        return Err(Error::InvalidArgument { what: "blending threshold must be finite and > 0" });
+    }
+    Ok(())
+}
+
+/// `Ok` if a layer's weight is finite and ≥ 0 and its joint weights (if any) number `n`.
+pub(super) fn check_weights(
+    n: usize,
+    weight: f32,
+    joint_weights: Option<&[f32]>,
+    name: &'static str,
+) -> Result<(), Error> {
+    if let Some(w) = joint_weights {
+        expect_len(name, n, w.len())?;
+    }
+    if !(weight.is_finite() && weight >= 0.0) {
+        return Err(Error::InvalidArgument { what: "a layer weight is negative, NaN or infinite" });
+    }
+    Ok(())
+}
+
+/// `Ok` if every layer has a pose of `n` elements and valid weights.
+pub(super) fn check_layers(
+    layers: &[BlendLayer<'_>],
+    n: usize,
+    pose: &'static str,
+    weights: &'static str,
+) -> Result<(), Error> {
+    for l in layers {
+        expect_len(pose, n, l.pose.len())?;
+        check_weights(n, l.weight, l.joint_weights, weights)?;
+    }
+    Ok(())
+}
+
+/// Where a blended layer's pose comes from, a chunk of joints at a time: a pose in memory
+/// ([`BlendLayer`]) or a clip sampled on the way
+/// ([`SampledBlendingJob`](super::SampledBlendingJob)).
+pub(super) trait LayerSource {
+    /// The layer's weight.
+    fn weight(&self) -> f32;
+    /// Its per-joint weights, if any.
+    fn joint_weights(&self) -> Option<&[f32]>;
+    /// The 10 components of its pose for joints `j..j + len`.
+    fn pose<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 10];
+}
+
+impl LayerSource for BlendLayer<'_> {
+    #[inline(always)]
+    fn weight(&self) -> f32 {
+        self.weight
+    }
+    #[inline(always)]
+    fn joint_weights(&self) -> Option<&[f32]> {
+        self.joint_weights
+    }
+    #[inline(always)]
+    fn pose<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 10] {
+        load_pose(s, &self.pose, j, len)
+    }
+}
+
+/// Blends validated layers on `kernels`' backend and mode.
+pub(super) fn run<L: LayerSource>(
+    kernels: Kernels,
+    layers: &[L],
+    additive: &[BlendLayer<'_>],
+    rest: Trs<'_>,
+    threshold: f32,
+    output: TrsMut<'_>,
+) {
+    // The rest pose is needed unless no layer has joint weights and the layer weights,
+    // summed in the order the kernel sums them, reach the threshold: a decision for the
+    // whole job, so every backend makes the same one.
+    let mut total: Option<f32> = None;
+    let mut partial = false;
+    for l in layers.iter().filter(|l| l.weight() != 0.0) {
+        total = Some(total.map_or(l.weight(), |t| t + l.weight()));
+        partial |= l.joint_weights().is_some();
+    }
+    let rest_needed = partial || !total.is_some_and(|t| t >= threshold);
+    kernels.run(Blend { layers, additive, rest, threshold, rest_needed, out: output.c });
+}
+
+struct Blend<'a, L> {
+    layers: &'a [L],
     additive: &'a [BlendLayer<'a>],
     rest: Trs<'a>,
     threshold: f32,
@@ -162,9 +213,9 @@ fn load_pose<S: Simd>(s: S, pose: &Trs<'_>, j: usize, len: usize) -> [S::V; 10] 
 
 /// A layer's weight for joints `j..j + len`.
 #[inline(always)]
-fn layer_weight<S: Simd>(s: S, layer: &BlendLayer<'_>, j: usize, len: usize) -> S::V {
-    let w = s.splat(layer.weight);
-    match layer.joint_weights {
+fn layer_weight<S: Simd, L: LayerSource>(s: S, layer: &L, j: usize, len: usize) -> S::V {
+    let w = s.splat(layer.weight());
+    match layer.joint_weights() {
         None => w,
         Some(jw) => {
             let x = jw.get(j..j + len).unwrap_or_default();
@@ -189,7 +240,7 @@ fn accumulate<V: Vector, P: Precision>(acc: &mut [V; 10], x: [V; 10], w: V) {
     }
 }
 
-impl Kernel for Blend<'_> {
+impl<L: LayerSource> Kernel for Blend<'_, L> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
@@ -204,7 +255,7 @@ impl Kernel for Blend<'_> {
             // Total weight W of the layers at these joints.
             let mut total = zero;
             let mut any = false;
-            for l in layers.iter().filter(|l| l.weight != 0.0) {
+            for l in layers.iter().filter(|l| l.weight() != 0.0) {
                 let w = layer_weight(s, l, j, len);
                 total = if any { total + w } else { w };
                 any = true;
@@ -216,9 +267,9 @@ impl Kernel for Blend<'_> {
                 let denom = total.max(s.splat(threshold));
                 let inv = P::recip(denom);
                 let mut first = true;
-                for l in layers.iter().filter(|l| l.weight != 0.0) {
+                for l in layers.iter().filter(|l| l.weight() != 0.0) {
                     let w = layer_weight(s, l, j, len) * inv;
-                    let x = load_pose(s, &l.pose, j, len);
+                    let x = l.pose::<S, P>(s, j, len);
                     if first {
                         for (p, x) in pose.iter_mut().zip(x) {
                             *p = x * w;

@@ -117,7 +117,7 @@ fn wrap_time(time: f32, first: f32, last: f32) -> f32 {
 }
 
 /// `Ok` unless `time` cannot be sampled.
-fn check_time(time: f32, wrap: Wrap) -> Result<(), Error> {
+pub(super) fn check_time(time: f32, wrap: Wrap) -> Result<(), Error> {
     if time.is_nan() {
         return Err(Error::InvalidArgument { what: "sampling time is NaN" });
     }
@@ -347,7 +347,7 @@ impl Kernel for Crowd<'_> {
 /// LINEAR (the common case, and that of sampled motion); otherwise `None`.
 ///
 /// Found once per sample, they make a chunk's 20 loads cost one range check, not one each.
-fn linear_rows<'a>(clip: &Clip<'a>, seg: &Segment) -> Option<Rows<'a, 20>> {
+pub(super) fn linear_rows<'a>(clip: &Clip<'a>, seg: &Segment) -> Option<Rows<'a, 20>> {
     let (n, stride) = (clip.joints(), clip.stride());
     let mut rows: [&[f32]; 20] = [&[]; 20];
     let mut slots = rows.iter_mut();
@@ -371,7 +371,7 @@ fn linear_rows<'a>(clip: &Clip<'a>, seg: &Segment) -> Option<Rows<'a, 20>> {
 /// Joints `j..j + len` of the clip at `seg`: from `linear` (the clip's [`linear_rows`] at
 /// `seg`) when there are any, else by the general formulas. Both give the same bits.
 #[inline(always)]
-fn sample<S: Simd, P: Precision>(
+pub(super) fn sample<S: Simd, P: Precision>(
     s: S,
     clip: &Clip<'_>,
     seg: &Segment,
