@@ -1,5 +1,5 @@
 //! Arbitrary clips, times, poses and weights through `Clip::with_stride`, `SamplingJob`,
-//! `CrowdSamplingJob` and `BlendingJob`, on every backend and mode.
+//! `CrowdSamplingJob`, `BlendingJob` and `SampledBlendingJob`, on every backend and mode.
 //!
 //! - Clips: key times that are sometimes hostile (NaN, ±∞, repeats, decreasing), every
 //!   channel STEP, LINEAR, CUBICSPLINE or mixed per joint, row strides past the joint count
@@ -10,8 +10,9 @@
 //!   nothing; otherwise every element is written, the deterministic mode is bit-identical to
 //!   the scalar backend, the strided clip gives the packed clip's bits (its padding is never
 //!   read), NaN in the other joints' keys does not reach a joint, finite translation and
-//!   scale keys come back exactly at their key times, and each character of a crowd gets the
-//!   bits the single job gives it.
+//!   scale keys come back exactly at their key times, each character of a crowd gets the
+//!   bits the single job gives it, and sampling and blending in one pass gives the bits of
+//!   the two jobs one after the other.
 //! - Blending (hostile or bounded poses, weights, joint weights, additive layers and
 //!   threshold): invalid weights and thresholds are errors that write nothing; otherwise
 //!   every element is written, the deterministic mode is bit-identical to the scalar
@@ -22,8 +23,8 @@
 use arbitrary::{Result, Unstructured};
 use libfuzzer_sys::fuzz_target;
 use quatlanes::skeleton::{
-    BlendLayer, BlendingJob, ChannelKeys, ChannelKind, Clip, CrowdSamplingJob, Interpolation,
-    Interpolations, LinearRotation, SamplingJob, Wrap,
+    BlendLayer, BlendingJob, ChannelKeys, ChannelKind, Clip, ClipLayer, CrowdSamplingJob,
+    Interpolation, Interpolations, LinearRotation, SampledBlendingJob, SamplingJob, Wrap,
 };
 use quatlanes::{Error, Kernels, Mode, Trs, TrsMut};
 use quatlanes_fuzz::*;
@@ -323,6 +324,36 @@ fn sampling(
         let r = SamplingJob::new(strided, time, trs_mut(&mut long)).run_with(*k);
         assert!(matches!(r, Err(Error::LengthMismatch { .. })), "{what}: {r:?}");
         assert!(long.iter().flatten().all(|x| is_sentinel(*x)), "{what}: wrote on error");
+    }
+
+    // The clip at a few times blended in one pass: what sampling each and blending gives.
+    let layers: Vec<ClipLayer<'_>> = (0..u.int_in_range(0..=3usize)?)
+        .map(|_| {
+            let t = in_range(
+                u,
+                f64::from(d.times[0]) - 0.5,
+                f64::from(d.times[d.times.len() - 1]) + 0.5,
+            )?;
+            let w = if u.arbitrary::<u8>()? % 4 == 0 { 0.0 } else { in_range(u, 0.0, 2.0)? };
+            Ok(ClipLayer::new(strided, t as f32, w as f32))
+        })
+        .collect::<Result<_>>()?;
+    let rest = pose(u, n)?;
+    for k in handles {
+        let poses: Vec<Vec<Vec<f32>>> = layers
+            .iter()
+            .map(|l| sample(*k, packed, l.time, wrap, rotation, n).expect("valid"))
+            .collect();
+        let staged: Vec<BlendLayer<'_>> =
+            poses.iter().zip(&layers).map(|(p, l)| BlendLayer::new(trs(p), l.weight)).collect();
+        let mut want = vec![vec![sentinel(); n]; 10];
+        BlendingJob::new(&staged, &[], trs(&rest), trs_mut(&mut want)).run_with(*k).expect("valid");
+        let mut got = vec![vec![sentinel(); n]; 10];
+        let mut job = SampledBlendingJob::new(&layers, trs(&rest), trs_mut(&mut got));
+        job.wrap = wrap;
+        job.rotation = rotation;
+        job.run_with(*k).expect("valid");
+        same_bits(&got, &want, &format!("{what}: {k:?}: sampled blending against the stages"));
     }
 
     // A crowd at its own times: each character what the single job gives it.
