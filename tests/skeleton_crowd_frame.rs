@@ -846,8 +846,11 @@ fn rejects_short_scratch() {
 
 #[test]
 fn scratch_len_and_default_chunk() {
-    // Two layers, 64 joints, 64 characters: 42 components of 4096 floats, plus the slack.
-    assert_eq!(CrowdFrameJob::scratch_len(64, 2, 64), 42 * 4096 + 15);
+    // Two layers, 64 joints, 64 characters: 42 components of 4096 floats, each padded by a
+    // cache line (16 KiB apart they would share their L1 sets), plus the slack.
+    assert_eq!(CrowdFrameJob::scratch_len(64, 2, 64), 42 * (4096 + 16) + 15);
+    // 60 × 5 = 300 floats: 19 lines, not a multiple of 16, so not padded.
+    assert_eq!(CrowdFrameJob::scratch_len(60, 2, 5), 42 * 304 + 15);
     // One layer still needs room for the 12 model components.
     assert_eq!(CrowdFrameJob::scratch_len(16, 1, 1), (12 + 20 + 1) * 16 + 15);
     assert_eq!(CrowdFrameJob::scratch_len(usize::MAX, 2, 2), usize::MAX);

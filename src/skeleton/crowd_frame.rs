@@ -64,7 +64,9 @@ pub struct CrowdFrameLayer<'a> {
 /// [`scratch`](Self::scratch) holds one chunk's intermediates: it needs at least
 /// [`scratch_len`](Self::scratch_len)`(joints, layers, chunk)` floats, `(max(10·L, 12) + 20 +
 /// L)` components of `joints · chunk` floats each for `L` layers (`L = 2`, 64 joints, 32
-/// characters: 344 KiB), plus alignment slack. Its contents on entry do not matter and are
+/// characters: 344 KiB), each rounded up to whole cache lines plus one more where that is a
+/// multiple of 1 KiB (components a multiple of 4 KiB apart would share their L1 sets, and each
+/// stage reads or writes 20 to 30 of them at once), plus alignment slack. Its contents on entry do not matter and are
 /// unspecified afterwards. [`default_chunk`](Self::default_chunk) picks a chunk of about 2 048
 /// joints (for two layers, about 350 KiB of intermediates: within L2 on current x86 and ARM
 /// cores).
@@ -120,9 +122,12 @@ const fn region_a(layers: usize) -> usize {
     if sampled > 12 { sampled } else { 12 }
 }
 
-/// Floats from one scratch component's start to the next (a multiple of 16: 64 bytes).
+/// Floats from one scratch component's start to the next: whole 64-byte lines, one more
+/// where they would be a multiple of 1 KiB (see the type's docs).
 const fn component_stride(joints: usize, chunk: usize) -> usize {
-    joints.saturating_mul(chunk).saturating_add(15) / 16 * 16
+    let lines = joints.saturating_mul(chunk).saturating_add(15) / 16;
+    let lines = if lines > 0 && lines.is_multiple_of(16) { lines + 1 } else { lines };
+    lines.saturating_mul(16)
 }
 
 impl<'a> CrowdFrameJob<'a> {
