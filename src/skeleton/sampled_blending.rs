@@ -23,7 +23,8 @@ pub struct ClipLayer<'a> {
     /// The layer's weight: finite and ≥ 0. A layer of weight 0 is skipped (its clip is not
     /// sampled).
     pub weight: f32,
-    /// Optional per-joint weights, as [`BlendLayer::joint_weights`].
+    /// Optional per-joint weights (partial blending), multiplied with `weight`, as a
+    /// [`BlendLayer`]'s: a value that is not > 0 counts as 0.
     pub joint_weights: Option<&'a [f32]>,
 }
 
