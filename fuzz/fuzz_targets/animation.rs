@@ -412,19 +412,7 @@ fn sample(
     let mut job = SamplingJob::new(clip, time, trs_mut(&mut out));
     job.wrap = wrap;
     job.rotation = rotation;
-    match job.run_with(k) {
-        Ok(()) => {
-            assert!(
-                !out.iter().flatten().any(|x| is_sentinel(*x)),
-                "{k:?}: not every element written"
-            );
-            Ok(out)
-        }
-        Err(e) => {
-            assert!(out.iter().flatten().all(|x| is_sentinel(*x)), "{k:?}: wrote before {e:?}");
-            Err(e)
-        }
-    }
+    written(k, job.run_with(k), out)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -492,19 +480,7 @@ fn blend(
     let mut out = vec![vec![sentinel(); n]; 10];
     let mut job = BlendingJob::new(&l, &a, trs(rest), trs_mut(&mut out));
     job.threshold = threshold;
-    match job.run_with(k) {
-        Ok(()) => {
-            assert!(
-                !out.iter().flatten().any(|x| is_sentinel(*x)),
-                "{k:?}: not every element written"
-            );
-            Ok(out)
-        }
-        Err(e) => {
-            assert!(out.iter().flatten().all(|x| is_sentinel(*x)), "{k:?}: wrote before {e:?}");
-            Err(e)
-        }
-    }
+    written(k, job.run_with(k), out)
 }
 
 fn blending(u: &mut Unstructured<'_>, n: usize, handles: &[Kernels]) -> Result<()> {
@@ -593,6 +569,27 @@ fn blending(u: &mut Unstructured<'_>, n: usize, handles: &[Kernels]) -> Result<(
 // ---------------------------------------------------------------------------------------------
 // Helpers.
 
+/// `out` if the job succeeded (every element written), else its error (nothing written).
+fn written(
+    k: Kernels,
+    r: core::result::Result<(), Error>,
+    out: Vec<Vec<f32>>,
+) -> core::result::Result<Vec<Vec<f32>>, Error> {
+    match r {
+        Ok(()) => {
+            assert!(
+                !out.iter().flatten().any(|x| is_sentinel(*x)),
+                "{k:?}: not every element written"
+            );
+            Ok(out)
+        }
+        Err(e) => {
+            assert!(out.iter().flatten().all(|x| is_sentinel(*x)), "{k:?}: wrote before {e:?}");
+            Err(e)
+        }
+    }
+}
+
 fn trs(p: &[Vec<f32>]) -> Trs<'_> {
     let s: Vec<&[f32]> = p.iter().map(|v| v.as_slice()).collect();
     Trs::new(s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8], s[9]).expect("equal lengths")
@@ -601,16 +598,4 @@ fn trs(p: &[Vec<f32>]) -> Trs<'_> {
 fn trs_mut(p: &mut [Vec<f32>]) -> TrsMut<'_> {
     let [a, b, c, d, e, f, g, h, i, j] = p else { panic!("10 streams") };
     TrsMut::new(a, b, c, d, e, f, g, h, i, j).expect("equal lengths")
-}
-
-fn same_bits(a: &[Vec<f32>], b: &[Vec<f32>], what: &str) {
-    for (c, (x, y)) in a.iter().zip(b).enumerate() {
-        for (j, (x, y)) in x.iter().zip(y).enumerate() {
-            assert_eq!(
-                canonical_bits(*x),
-                canonical_bits(*y),
-                "{what}: component {c} of joint {j}: {x:e} vs {y:e}"
-            );
-        }
-    }
 }

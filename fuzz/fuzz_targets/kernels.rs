@@ -402,18 +402,6 @@ fn variants(all: &[Entry], s: &[&[f32]], t: f32) {
     }
 }
 
-fn same_bits(a: &[Vec<f32>], b: &[Vec<f32>], what: &str) {
-    for (c, (x, y)) in a.iter().zip(b).enumerate() {
-        for (e, (x, y)) in x.iter().zip(y).enumerate() {
-            assert_eq!(
-                canonical_bits(*x),
-                canonical_bits(*y),
-                "{what}: output {c} of element {e}: {x:e} vs {y:e}"
-            );
-        }
-    }
-}
-
 fn mismatched(u: &mut Unstructured<'_>) -> Result<()> {
     let n = u.int_in_range(0..=MAX_LEN)?;
     let all = entries();

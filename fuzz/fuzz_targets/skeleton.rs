@@ -349,18 +349,6 @@ fn single(k: Kernels, sk: &Skeleton<'_>, pose: &[Vec<f32>]) -> Vec<Vec<f32>> {
     models
 }
 
-fn same_bits(a: &[Vec<f32>], b: &[Vec<f32>], what: &str) {
-    for (c, (x, y)) in a.iter().zip(b).enumerate() {
-        for (j, (x, y)) in x.iter().zip(y).enumerate() {
-            assert_eq!(
-                canonical_bits(*x),
-                canonical_bits(*y),
-                "{what}: entry {c} of joint {j}: {x:e} vs {y:e}"
-            );
-        }
-    }
-}
-
 /// The f64 reference's model matrices (12 entries each) and each joint's bound.
 struct Want {
     models: Vec<[f64; 12]>,

@@ -501,18 +501,6 @@ fn run_dqs<const K: usize>(
     Ok(out)
 }
 
-fn same_bits(a: &[Vec<f32>], b: &[Vec<f32>], what: &str) {
-    for (c, (x, y)) in a.iter().zip(b).enumerate() {
-        for (v, (x, y)) in x.iter().zip(y).enumerate() {
-            assert_eq!(
-                canonical_bits(*x),
-                canonical_bits(*y),
-                "{what}: output {c} of vertex {v}: {x:e} vs {y:e}"
-            );
-        }
-    }
-}
-
 fn v3(s: &[Vec<f32>; 3], v: usize) -> Vec3<f64> {
     Vec3::new(f64::from(s[0][v]), f64::from(s[1][v]), f64::from(s[2][v]))
 }

@@ -164,6 +164,20 @@ pub fn f32_round(x: f64) -> f64 {
     f64::from(x as f32)
 }
 
+/// Asserts that two sets of output streams hold the same bits (every NaN alike): stream `c`,
+/// element `e` of each.
+pub fn same_bits(a: &[Vec<f32>], b: &[Vec<f32>], what: &str) {
+    for (c, (x, y)) in a.iter().zip(b).enumerate() {
+        for (e, (x, y)) in x.iter().zip(y).enumerate() {
+            assert_eq!(
+                canonical_bits(*x),
+                canonical_bits(*y),
+                "{what}: output {c} of element {e}: {x:e} vs {y:e}"
+            );
+        }
+    }
+}
+
 /// The largest absolute difference between two component lists (∞ if one is NaN and the
 /// other not).
 pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
