@@ -363,14 +363,6 @@ mod owned {
         }
     }
 
-    /// The row stride of an owned clip of `joints` joints: whole cache lines, plus one where
-    /// rows would otherwise be a multiple of 1 KiB apart (see the [module](super) docs).
-    fn row_stride(joints: usize) -> usize {
-        let lines = joints.div_ceil(16);
-        let lines = if lines > 0 && lines.is_multiple_of(16) { lines + 1 } else { lines };
-        lines * 16
-    }
-
     /// Zeroed storage for `rows` rows of `stride` floats (a multiple of 16).
     fn zeroed_rows(rows: usize, stride: usize) -> Vec<Chunk> {
         vec![Chunk::default(); rows * (stride / 16)]
@@ -420,7 +412,7 @@ mod owned {
             for p in poses {
                 crate::soa::expect_len("pose", joints, p.len())?;
             }
-            let stride = row_stride(joints);
+            let stride = crate::soa::row_stride(joints);
             let channels = ChannelKind::ALL.map(|kind| {
                 let (first, comps) = (kind.first_component(), kind.components());
                 let mut values = zeroed_rows(times.len() * comps, stride);
@@ -567,7 +559,7 @@ mod owned {
             if times.is_empty() {
                 times.push(0.0);
             }
-            let stride = row_stride(joints);
+            let stride = crate::soa::row_stride(joints);
             let channels = ChannelKind::ALL.map(|kind| self.channel(kind, &times, stride));
             Ok(ClipBuf { joints, stride, times, channels })
         }

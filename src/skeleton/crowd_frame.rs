@@ -122,12 +122,9 @@ const fn region_a(layers: usize) -> usize {
     if sampled > 12 { sampled } else { 12 }
 }
 
-/// Floats from one scratch component's start to the next: whole 64-byte lines, one more
-/// where they would be a multiple of 1 KiB (see the type's docs).
+/// Floats from one scratch component's start to the next (see the type's docs).
 const fn component_stride(joints: usize, chunk: usize) -> usize {
-    let lines = joints.saturating_mul(chunk).saturating_add(15) / 16;
-    let lines = if lines > 0 && lines.is_multiple_of(16) { lines + 1 } else { lines };
-    lines.saturating_mul(16)
+    crate::soa::row_stride(joints.saturating_mul(chunk))
 }
 
 impl<'a> CrowdFrameJob<'a> {

@@ -183,6 +183,16 @@ pub(crate) fn expect_len(what: &'static str, expected: usize, found: usize) -> R
     if expected == found { Ok(()) } else { Err(Error::LengthMismatch { what, expected, found }) }
 }
 
+/// Floats from the start of one row of `len` floats to the next, for rows that are read or
+/// written together (a clip's key rows, the crowd frame's scratch components): whole 64-byte
+/// lines, one more where they would be a multiple of 1 KiB, so that rows a multiple of 4 KiB
+/// apart do not all fall into the same few L1 sets. Saturates instead of overflowing.
+pub(crate) const fn row_stride(len: usize) -> usize {
+    let lines = len.saturating_add(15) / 16;
+    let lines = if lines > 0 && lines.is_multiple_of(16) { lines + 1 } else { lines };
+    lines.saturating_mul(16)
+}
+
 /// The first `e` floats of each of the first `K` components of `region`, laid out
 /// `stride` floats apart (a scratch buffer's or a tile's components).
 #[inline(always)]
