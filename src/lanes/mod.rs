@@ -375,10 +375,10 @@ impl<'a, const I: usize> Rows<'a, I> {
 
     /// Values `j..j + len` of every row (`len ≤ LANES`: whole vectors, or zero-padded
     /// partial loads when shorter), or zeros where the range is not inside the rows.
-    #[inline(always)]
     ///
     /// The vectors are not zero-filled first: with 20 rows that compiled to a `memset` of the
     /// whole array (640 bytes with AVX2) per chunk before the loads overwrote it.
+    #[inline(always)]
     pub(crate) fn load<S: Simd>(&self, s: S, j: usize, len: usize) -> [S::V; I] {
         let len = len.min(S::LANES);
         if j > self.len || self.len - j < len {
