@@ -67,9 +67,9 @@ pub struct CrowdFrameLayer<'a> {
 /// characters: 344 KiB), each rounded up to whole cache lines plus one more where that is a
 /// multiple of 1 KiB (components a multiple of 4 KiB apart would share their L1 sets, and
 /// each stage reads or writes 20 to 30 of them at once), plus alignment slack. Its contents
-/// on entry do not matter and are unspecified afterwards. [`default_chunk`](Self::default_chunk) picks a chunk of about 2 048
-/// joints (for two layers, about 350 KiB of intermediates: within L2 on current x86 and ARM
-/// cores).
+/// on entry do not matter and are unspecified afterwards.
+/// [`default_chunk`](Self::default_chunk) picks a chunk of about 2 048 joints (for two
+/// layers, about 350 KiB of intermediates: within L2 on current x86 and ARM cores).
 ///
 /// # Errors (from [`validate`](Self::validate), checked in this order, before anything is
 /// written)
