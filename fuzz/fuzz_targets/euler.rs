@@ -143,7 +143,7 @@ fn round_trip(u: &mut Unstructured<'_>) -> Result<()> {
             if k.precision() == Mode::Deterministic {
                 match &scalar_out {
                     None => scalar_out = Some(out.clone()),
-                    Some(s) => assert_bits(
+                    Some(s) => same_bits(
                         s,
                         &out,
                         &format!("mat3_to_euler {} on {k:?}", order.scipy_name()),
@@ -251,18 +251,6 @@ fn check_ranges(order: EulerOrder, got: [f64; 3], what: &str) {
     assert!(got[1] >= lo && got[1] <= hi, "{what}: middle angle of {got:?} not in [{lo}, {hi}]");
 }
 
-fn assert_bits(a: &[Vec<f32>], b: &[Vec<f32>], what: &str) {
-    for (c, (x, y)) in a.iter().zip(b).enumerate() {
-        for (e, (x, y)) in x.iter().zip(y).enumerate() {
-            assert_eq!(
-                canonical_bits(*x),
-                canonical_bits(*y),
-                "{what}: output {c} of element {e}: {x:e} vs {y:e}"
-            );
-        }
-    }
-}
-
 fn hostile(u: &mut Unstructured<'_>) -> Result<()> {
     let n = u.int_in_range(0..=MAX_LEN)?;
     let order = EulerOrder::ALL[u.int_in_range(0..=23usize)?];
@@ -290,7 +278,7 @@ fn hostile(u: &mut Unstructured<'_>) -> Result<()> {
             let mut got = vec![vec![0.0f32; n]; 4];
             euler_run(which, order, k, s, &mut got).expect("equal lengths are accepted");
             if k.precision() == Mode::Deterministic {
-                assert_bits(
+                same_bits(
                     &want,
                     &got,
                     &format!("extraction {which} {} on {k:?}", order.scipy_name()),
@@ -334,7 +322,7 @@ fn hostile(u: &mut Unstructured<'_>) -> Result<()> {
                 let mut flipped = vec![vec![0.0f32; n]; 4];
                 euler_run(2, order, k, &neg_refs, &mut flipped)
                     .expect("equal lengths are accepted");
-                assert_bits(
+                same_bits(
                     &got,
                     &flipped,
                     &format!("quat_to_euler {} on {k:?}: q against −q", order.scipy_name()),
