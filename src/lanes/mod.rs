@@ -260,6 +260,7 @@ pub(crate) trait Simd: Copy {
 
 /// [`Simd::transpose_block`] for an `l × l` block, one float at a time (entries past the end
 /// of `src` read as 0): the specialised backends' path for short slices.
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn transpose_block_by_floats(l: usize, src: &[f32], dst: &mut [f32]) {
     for (j, row) in dst.chunks_mut(l).take(l).enumerate() {

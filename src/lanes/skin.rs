@@ -76,6 +76,7 @@ impl<const C: usize> Lanes<C> {
 /// transposes need); computed in a vector register and stored, their narrow reloads wait on
 /// the wide store. A volatile read of each index cannot be merged, so the offset stays a
 /// load, a compare and a shift on the integer units.
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
 pub(super) fn record_offset<const SHIFT: u32>(j: &u16, last: u32) -> usize {
     // SAFETY: `j` is a reference, so it is valid, aligned and initialised for this read.

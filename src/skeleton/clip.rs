@@ -95,6 +95,7 @@ impl ChannelKind {
         }
     }
 
+    #[cfg(feature = "alloc")]
     const fn index(self) -> usize {
         match self {
             ChannelKind::Translation => 0,
