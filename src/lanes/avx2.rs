@@ -160,6 +160,7 @@ impl Vector for F32x8 {
     }
 }
 
+mod hierarchy;
 mod skin;
 
 impl Simd for Avx2 {
@@ -253,6 +254,20 @@ impl Simd for Avx2 {
     #[inline(always)]
     fn stream_fence(self) {
         avx!(_mm_sfence())
+    }
+    /// One record per joint (`avx2/hierarchy.rs`): the default's scalar hierarchy pass
+    /// spends a load and a store per component per joint.
+    #[inline(always)]
+    fn local_to_model<P: Precision>(
+        self,
+        locals: [&[f32]; 10],
+        models: &mut [&mut [f32]; 12],
+        parents: &[u16],
+        range: (usize, usize),
+        level_order: bool,
+    ) {
+        let _ = level_order;
+        hierarchy::local_to_model::<P>(self, locals, models, parents, range)
     }
     #[inline(always)]
     fn vectorize<W: WithSimd>(self, w: W) -> W::Output {
