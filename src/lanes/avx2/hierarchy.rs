@@ -51,10 +51,7 @@ pub(super) fn local_to_model<P: Precision>(
 ) {
     let n = models.iter().map(|m| m.len()).min().unwrap_or(0).min(parents.len()).min(to);
     local_affines(s, locals, models, from, to);
-    // Components past `n` (in a longer slice) are not touched: the loads and stores below
-    // go through slices of `j..n` only.
-    let mut soa = models.each_mut().map(|m| m.get_mut(..n).unwrap_or_default());
-    let ptr = soa.each_mut().map(|m| m.as_mut_ptr());
+    let ptr = models.each_mut().map(|m| m.as_mut_ptr());
     // SAFETY: `n` is at most every model slice's length and `parents.len()`; the slices are
     // borrowed mutably for the call.
     unsafe { chain_records::<P>(s, ptr, parents, from, n) }
@@ -82,6 +79,8 @@ unsafe fn chain_records<P: Precision>(
         let len = (n - j).min(8);
         // Record positions 0..8 (columns 0 and 1) and 8..16 (columns 2 and 3), SoA.
         // `j + len ≤ n` and every pointer is valid for `n` floats.
+        // Whole blocks load directly: through `Simd::load` (which checks the length per
+        // component) the pass took twice as long.
         let c: [__m256; 12] = if len == 8 {
             avx!(ptr.map(|m| _mm256_loadu_ps(m.add(j))))
         } else {
