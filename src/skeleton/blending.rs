@@ -309,8 +309,11 @@ impl<L: LayerSource> Kernel for Blend<'_, L> {
                 let q = quat_mul(a, [pose[3], pose[4], pose[5], pose[6]]);
                 pose[3..7].copy_from_slice(&q);
                 let u = one - w;
-                for (p, x) in pose.iter_mut().zip(x).skip(7) {
-                    *p = *p * P::mul_add(x, w, u);
+                // Slices, not `.skip(7)` (an out-of-line `Zip::nth` call, see skinning_dqs).
+                let (p, x) =
+                    (pose.get_mut(7..).unwrap_or_default(), x.get(7..).unwrap_or_default());
+                for (p, x) in p.iter_mut().zip(x) {
+                    *p = *p * P::mul_add(*x, w, u);
                 }
             }
             out.store(s, j, len, pose);

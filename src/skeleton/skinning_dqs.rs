@@ -331,7 +331,10 @@ fn blend<S: Simd, P: Precision, const K: usize>(
     // and when a weight is NaN).
     let mut best = w[0];
     let mut pivot = [dq[0][0], dq[0][1], dq[0][2], dq[0][3]];
-    for (x, w) in dq.iter().zip(&w).skip(1) {
+    // Slices, not `.skip(1)`: the skip's first step is an out-of-line `Zip::nth` call,
+    // around which every live vector register was spilled and reloaded.
+    let (rest, rest_w) = (dq.get(1..).unwrap_or_default(), w.get(1..).unwrap_or_default());
+    for (x, w) in rest.iter().zip(rest_w) {
         let m = best.lt(*w);
         best = S::V::select(m, *w, best);
         for (p, x) in pivot.iter_mut().zip(x) {
