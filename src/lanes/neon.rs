@@ -1,7 +1,8 @@
 //! The NEON backend: four `f32` lanes in `float32x4_t`. NEON is part of the aarch64
 //! baseline, so this backend is always available there.
 
-use super::{Mask, Simd, Vector, WithSimd};
+use super::skin::{self, Transpose4};
+use super::{Mask, PaletteDualQuat, PaletteMatrix, Precision, Simd, Vector, WithSimd};
 use core::arch::aarch64::*;
 use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -165,6 +166,26 @@ impl Vector for F32x4 {
     }
 }
 
+impl Transpose4 for Neon {
+    #[inline(always)]
+    fn transpose4(self, r: [F32x4; 4]) -> [F32x4; 4] {
+        let [a, b, c, d] = r.map(|r| r.0);
+        neon!({
+            // [a0 b0 a2 b2], [a1 b1 a3 b3], and the same of c, d; then 64-bit halves.
+            let (t0, t1) =
+                (vreinterpretq_f64_f32(vtrn1q_f32(a, b)), vreinterpretq_f64_f32(vtrn2q_f32(a, b)));
+            let (t2, t3) =
+                (vreinterpretq_f64_f32(vtrn1q_f32(c, d)), vreinterpretq_f64_f32(vtrn2q_f32(c, d)));
+            [
+                F32x4(vreinterpretq_f32_f64(vtrn1q_f64(t0, t2))),
+                F32x4(vreinterpretq_f32_f64(vtrn1q_f64(t1, t3))),
+                F32x4(vreinterpretq_f32_f64(vtrn2q_f64(t0, t2))),
+                F32x4(vreinterpretq_f32_f64(vtrn2q_f64(t1, t3))),
+            ]
+        })
+    }
+}
+
 impl Simd for Neon {
     const LANES: usize = 4;
     type V = F32x4;
@@ -190,6 +211,19 @@ impl Simd for Neon {
         } else {
             self.store_partial(v, dst)
         }
+    }
+    #[inline(always)]
+    fn blend_matrices<P: Precision, const K: usize>(
+        self,
+        palette: &[PaletteMatrix],
+        joints: &[&[u16]; K],
+        weights: &[&[f32]; K],
+    ) -> [F32x4; 12] {
+        skin::blend_matrices_records4::<Self, P, K>(self, palette, joints, weights)
+    }
+    #[inline(always)]
+    fn gather_dual_quats(self, palette: &[PaletteDualQuat], joints: &[u16]) -> [F32x4; 8] {
+        skin::gather_dual_quats_records4(self, palette, joints)
     }
     #[inline(always)]
     fn vectorize<W: WithSimd>(self, w: W) -> W::Output {

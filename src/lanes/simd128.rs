@@ -1,7 +1,8 @@
 //! The wasm simd128 backend: four `f32` lanes in `v128`. wasm has no run-time feature
 //! detection, so this backend exists only in builds with `-C target-feature=+simd128`.
 
-use super::{Mask, Simd, Vector, WithSimd};
+use super::skin::{self, Transpose4};
+use super::{Mask, PaletteDualQuat, PaletteMatrix, Precision, Simd, Vector, WithSimd};
 use core::arch::wasm32::*;
 use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -143,6 +144,22 @@ impl Vector for F32x4 {
     }
 }
 
+impl Transpose4 for Simd128 {
+    #[inline(always)]
+    fn transpose4(self, r: [F32x4; 4]) -> [F32x4; 4] {
+        let [a, b, c, d] = r.map(|r| r.0);
+        // [a0 b0 a1 b1], [a2 b2 a3 b3], and the same of c, d; then 64-bit halves.
+        let (t0, t1) = (i32x4_shuffle::<0, 4, 1, 5>(a, b), i32x4_shuffle::<2, 6, 3, 7>(a, b));
+        let (t2, t3) = (i32x4_shuffle::<0, 4, 1, 5>(c, d), i32x4_shuffle::<2, 6, 3, 7>(c, d));
+        [
+            F32x4(i64x2_shuffle::<0, 2>(t0, t2)),
+            F32x4(i64x2_shuffle::<1, 3>(t0, t2)),
+            F32x4(i64x2_shuffle::<0, 2>(t1, t3)),
+            F32x4(i64x2_shuffle::<1, 3>(t1, t3)),
+        ]
+    }
+}
+
 impl Simd for Simd128 {
     const LANES: usize = 4;
     type V = F32x4;
@@ -170,6 +187,19 @@ impl Simd for Simd128 {
         } else {
             self.store_partial(v, dst)
         }
+    }
+    #[inline(always)]
+    fn blend_matrices<P: Precision, const K: usize>(
+        self,
+        palette: &[PaletteMatrix],
+        joints: &[&[u16]; K],
+        weights: &[&[f32]; K],
+    ) -> [F32x4; 12] {
+        skin::blend_matrices_records4::<Self, P, K>(self, palette, joints, weights)
+    }
+    #[inline(always)]
+    fn gather_dual_quats(self, palette: &[PaletteDualQuat], joints: &[u16]) -> [F32x4; 8] {
+        skin::gather_dual_quats_records4(self, palette, joints)
     }
     #[inline(always)]
     fn vectorize<W: WithSimd>(self, w: W) -> W::Output {

@@ -1,6 +1,7 @@
-//! Skinning palette records and the lane-by-lane forms of the skinning primitives
-//! ([`Simd::blend_matrices`], [`Simd::gather_dual_quats`]); backends override them where a
-//! register transpose pays (AVX-512).
+//! Skinning palette records and the portable forms of the skinning primitives
+//! ([`Simd::blend_matrices`], [`Simd::gather_dual_quats`]): lane by lane (the scalar
+//! backend's), and by whole records with a 4×4 register transpose (SSE2, NEON, simd128).
+//! AVX2 and AVX-512 have their own record forms.
 //!
 //! Skinning reads a few palette entries per vertex, chosen by joint index, so it cannot use
 //! plain SoA loads. Each palette entry is one aligned AoS record instead: a whole cache line
@@ -210,4 +211,101 @@ pub(crate) fn map_skin<S: Simd, const K: usize, const I: usize, const O: usize>(
         }
         i = end;
     }
+}
+
+/// A four-lane backend's 4×4 transpose in registers (SSE2, NEON, simd128), for the record
+/// forms of the skinning primitives below.
+pub(super) trait Transpose4: Simd {
+    /// Rows `r[i]` (lane `i`'s four values) to columns: lane `i` of output `c` is `r[i]`'s
+    /// lane `c`.
+    fn transpose4(self, r: [Self::V; 4]) -> [Self::V; 4];
+}
+
+/// One chunk's indices or weights as whole four-lane arrays: in place for a whole chunk,
+/// else copies into the caller's zeroed `staged` (lanes without an index read joint 0,
+/// lanes without a weight get 0).
+#[inline(always)]
+fn chunk4<'a, T: Copy, const K: usize>(
+    src: &[&'a [T]; K],
+    staged: &'a mut [[T; 4]; K],
+) -> [&'a [T; 4]; K] {
+    let whole = src.iter().all(|x| x.len() >= 4);
+    if !whole {
+        for (d, x) in staged.iter_mut().zip(src) {
+            d.iter_mut().zip(x.iter()).for_each(|(d, x)| *d = *x);
+        }
+    }
+    let staged: &'a [[T; 4]; K] = staged;
+    let mut refs = staged.each_ref();
+    if whole {
+        for (r, x) in refs.iter_mut().zip(src) {
+            if let Some(x) = x.first_chunk::<4>() {
+                *r = x;
+            }
+        }
+    }
+    refs
+}
+
+/// [`Simd::blend_matrices`] on a four-lane backend: each lane's record (entries 0..12)
+/// blended in three vectors in slot order, then three 4×4 transposes. Every operation a
+/// lane sees is the lane-by-lane form's, so the bits are the same. The lane-by-lane form
+/// wrote each lane's floats to a buffer and loaded them back as vectors: narrow stores under
+/// a wide load, which cannot forward, made SSE2 skinning slower than scalar.
+#[inline(always)]
+pub(super) fn blend_matrices_records4<S: Transpose4, P: Precision, const K: usize>(
+    s: S,
+    palette: &[PaletteMatrix],
+    joints: &[&[u16]; K],
+    weights: &[&[f32]; K],
+) -> [S::V; 12] {
+    let Some(last) = palette.len().checked_sub(1) else {
+        return [s.splat(0.0); 12];
+    };
+    let (mut sj, mut sw) = ([[0u16; 4]; K], [[0.0f32; 4]; K]);
+    let (j, w) = (chunk4(joints, &mut sj), chunk4(weights, &mut sw));
+    // Lane `v`'s record, written out per lane so that every index is a constant.
+    let lane = |v: usize| {
+        let mut acc = [s.splat(0.0); 3];
+        for (k, (j, w)) in j.iter().zip(&w).enumerate() {
+            let (Some(&j), Some(&w)) = (j.get(v), w.get(v)) else { continue };
+            let Some(r) = palette.get(usize::from(j).min(last)) else { continue };
+            let w = s.splat(w);
+            for (a, m) in acc.iter_mut().zip(r.0.chunks_exact(4)) {
+                let m = s.load(m);
+                *a = if k == 0 { w * m } else { P::mul_add(w, m, *a) };
+            }
+        }
+        acc
+    };
+    let (a, b, c, d) = (lane(0), lane(1), lane(2), lane(3));
+    let [c0, c1, c2, c3] = s.transpose4([a[0], b[0], c[0], d[0]]);
+    let [c4, c5, c6, c7] = s.transpose4([a[1], b[1], c[1], d[1]]);
+    let [c8, c9, c10, c11] = s.transpose4([a[2], b[2], c[2], d[2]]);
+    [c0, c1, c2, c3, c4, c5, c6, c7, c8, c9, c10, c11]
+}
+
+/// [`Simd::gather_dual_quats`] on a four-lane backend: each lane's record in two vectors,
+/// then two 4×4 transposes.
+#[inline(always)]
+pub(super) fn gather_dual_quats_records4<S: Transpose4>(
+    s: S,
+    palette: &[PaletteDualQuat],
+    joints: &[u16],
+) -> [S::V; 8] {
+    let Some(last) = palette.len().checked_sub(1) else {
+        return [s.splat(0.0); 8];
+    };
+    let mut staged = [[0u16; 4]; 1];
+    let [j] = chunk4(&[joints], &mut staged);
+    let lane = |v: usize| {
+        let j = j.get(v).map_or(0, |j| usize::from(*j).min(last));
+        let r = palette.get(j).map_or(&[0.0; 8], |r| &r.0);
+        let (real, dual) = r.split_at(4);
+        (s.load(real), s.load(dual))
+    };
+    let (a, b, c, d) = (lane(0), lane(1), lane(2), lane(3));
+    let [c0, c1, c2, c3] = s.transpose4([a.0, b.0, c.0, d.0]);
+    let [c4, c5, c6, c7] = s.transpose4([a.1, b.1, c.1, d.1]);
+    [c0, c1, c2, c3, c4, c5, c6, c7]
 }

@@ -1,7 +1,8 @@
 //! The SSE2 backend: four `f32` lanes in `__m128`. SSE2 is part of the x86-64 baseline, so
 //! this backend is always available there.
 
-use super::{Mask, PaletteMatrix, Simd, Vector, WithSimd};
+use super::skin::{self, Transpose4};
+use super::{Mask, PaletteDualQuat, PaletteMatrix, Precision, Simd, Vector, WithSimd};
 use core::arch::x86_64::*;
 use core::ops::{Add, BitAnd, BitOr, Div, Mul, Neg, Not, Sub};
 
@@ -159,6 +160,24 @@ impl Vector for F32x4 {
     }
 }
 
+impl Transpose4 for Sse2 {
+    #[inline(always)]
+    fn transpose4(self, r: [F32x4; 4]) -> [F32x4; 4] {
+        let r = r.map(|r| r.0);
+        let c = sse!({
+            let (t0, t1) = (_mm_unpacklo_ps(r[0], r[1]), _mm_unpackhi_ps(r[0], r[1]));
+            let (t2, t3) = (_mm_unpacklo_ps(r[2], r[3]), _mm_unpackhi_ps(r[2], r[3]));
+            [
+                _mm_movelh_ps(t0, t2),
+                _mm_movehl_ps(t2, t0),
+                _mm_movelh_ps(t1, t3),
+                _mm_movehl_ps(t3, t1),
+            ]
+        });
+        c.map(F32x4)
+    }
+}
+
 impl Simd for Sse2 {
     const LANES: usize = 4;
     type V = F32x4;
@@ -184,6 +203,19 @@ impl Simd for Sse2 {
         } else {
             self.store_partial(v, dst)
         }
+    }
+    #[inline(always)]
+    fn blend_matrices<P: Precision, const K: usize>(
+        self,
+        palette: &[PaletteMatrix],
+        joints: &[&[u16]; K],
+        weights: &[&[f32]; K],
+    ) -> [F32x4; 12] {
+        skin::blend_matrices_records4::<Self, P, K>(self, palette, joints, weights)
+    }
+    #[inline(always)]
+    fn gather_dual_quats(self, palette: &[PaletteDualQuat], joints: &[u16]) -> [F32x4; 8] {
+        skin::gather_dual_quats_records4(self, palette, joints)
     }
     #[inline(always)]
     fn transpose_block(self, src: &[f32], dst: &mut [f32]) {
