@@ -209,7 +209,7 @@ pub(crate) trait Simd: Copy {
     /// every backend computes the same products in the same operation order. `level_order`
     /// says the parents are in level order ([`crate::skeleton::Skeleton::levels`]); AVX-512
     /// then runs sixteen joints side by side, else it multiplies whole records in registers
-    /// one joint at a time, as AVX2 does in any order.
+    /// one joint at a time, as SSE2 and AVX2 do in any order.
     #[inline(always)]
     fn local_to_model<P: Precision>(
         self,

@@ -169,7 +169,7 @@ impl Vector for F32x4 {
 impl Transpose4 for Neon {
     #[inline(always)]
     fn transpose4(self, r: [F32x4; 4]) -> [F32x4; 4] {
-        let [a, b, c, d] = r.map(|r| r.0);
+        let [F32x4(a), F32x4(b), F32x4(c), F32x4(d)] = r;
         neon!({
             // [a0 b0 a2 b2], [a1 b1 a3 b3], and the same of c, d; then 64-bit halves.
             let (t0, t1) =

@@ -147,7 +147,7 @@ impl Vector for F32x4 {
 impl Transpose4 for Simd128 {
     #[inline(always)]
     fn transpose4(self, r: [F32x4; 4]) -> [F32x4; 4] {
-        let [a, b, c, d] = r.map(|r| r.0);
+        let [F32x4(a), F32x4(b), F32x4(c), F32x4(d)] = r;
         // [a0 b0 a1 b1], [a2 b2 a3 b3], and the same of c, d; then 64-bit halves.
         let (t0, t1) = (i32x4_shuffle::<0, 4, 1, 5>(a, b), i32x4_shuffle::<2, 6, 3, 7>(a, b));
         let (t2, t3) = (i32x4_shuffle::<0, 4, 1, 5>(c, d), i32x4_shuffle::<2, 6, 3, 7>(c, d));

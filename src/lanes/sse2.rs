@@ -160,21 +160,23 @@ impl Vector for F32x4 {
     }
 }
 
+mod hierarchy;
+
 impl Transpose4 for Sse2 {
     #[inline(always)]
     fn transpose4(self, r: [F32x4; 4]) -> [F32x4; 4] {
-        let r = r.map(|r| r.0);
-        let c = sse!({
-            let (t0, t1) = (_mm_unpacklo_ps(r[0], r[1]), _mm_unpackhi_ps(r[0], r[1]));
-            let (t2, t3) = (_mm_unpacklo_ps(r[2], r[3]), _mm_unpackhi_ps(r[2], r[3]));
+        // Destructured, not `array::map`, whose closure calls can stay out of line.
+        let [F32x4(a), F32x4(b), F32x4(c), F32x4(d)] = r;
+        sse!({
+            let (t0, t1) = (_mm_unpacklo_ps(a, b), _mm_unpackhi_ps(a, b));
+            let (t2, t3) = (_mm_unpacklo_ps(c, d), _mm_unpackhi_ps(c, d));
             [
-                _mm_movelh_ps(t0, t2),
-                _mm_movehl_ps(t2, t0),
-                _mm_movelh_ps(t1, t3),
-                _mm_movehl_ps(t3, t1),
+                F32x4(_mm_movelh_ps(t0, t2)),
+                F32x4(_mm_movehl_ps(t2, t0)),
+                F32x4(_mm_movelh_ps(t1, t3)),
+                F32x4(_mm_movehl_ps(t3, t1)),
             ]
-        });
-        c.map(F32x4)
+        })
     }
 }
 
@@ -216,6 +218,18 @@ impl Simd for Sse2 {
     #[inline(always)]
     fn gather_dual_quats(self, palette: &[PaletteDualQuat], joints: &[u16]) -> [F32x4; 8] {
         skin::gather_dual_quats_records4(self, palette, joints)
+    }
+    #[inline(always)]
+    fn local_to_model<P: Precision>(
+        self,
+        locals: [&[f32]; 10],
+        models: &mut [&mut [f32]; 12],
+        parents: &[u16],
+        range: (usize, usize),
+        level_order: bool,
+    ) {
+        let _ = level_order;
+        hierarchy::local_to_model::<P>(self, locals, models, parents, range)
     }
     #[inline(always)]
     fn transpose_block(self, src: &[f32], dst: &mut [f32]) {

@@ -21,8 +21,8 @@ use crate::{Error, Kernels};
 /// Method: every joint's local `T·R·S` → 3×4 with SIMD across the joints, then the
 /// hierarchy in joint order, each non-root model its parent's times its local, with the same
 /// formula and operation order on every backend (so the deterministic mode gives the same
-/// bits everywhere). The scalar, SSE2, NEON and simd128 backends take the hierarchy one
-/// joint at a time in scalar f32; AVX2 one joint at a time on whole 4×4 records in
+/// bits everywhere). The scalar, NEON and simd128 backends take the hierarchy one joint at
+/// a time in scalar f32; SSE2 and AVX2 one joint at a time on whole 4×4 records in
 /// registers. AVX-512 runs a skeleton in level order ([`Skeleton::levels`]) sixteen joints
 /// side by side, fastest in breadth-first order (what [`Skeleton::level_order`] gives), where
 /// a block's parents sit in one or two earlier blocks; any other order one joint at a time on
