@@ -1061,6 +1061,30 @@ fn error_normal_palette_length() {
     });
 }
 
+/// The index check at the top of the `u16` range: 65 535 is the last valid index of a
+/// 65 536-entry palette and out of range for a 65 535-entry one; any index fits a longer
+/// palette.
+#[test]
+fn joint_indices_at_the_u16_limit() {
+    let pos = Soa::<3>::from_rows(&[[1.0, 2.0, 3.0]; 3]);
+    let joints: [&[u16]; 1] = [&[0, 65_535, 7]];
+    let weights: [&[f32]; 1] = [&[1.0; 3]];
+    for (palette_len, ok) in [(65_534, false), (65_535, false), (65_536, true), (70_000, true)] {
+        let palette = vec![PaletteMatrix::IDENTITY; palette_len];
+        let mut out = Soa::<3>::nans(3);
+        let r = LbsJob::new(&palette, joints, weights, pos.vec3s(), out.vec3s_mut()).run();
+        let want = if ok {
+            Ok(())
+        } else {
+            Err(Error::JointIndexOutOfRange { vertex: 1, influence: 0, joint: 65_535 })
+        };
+        assert_eq!(r, want, "palette of {palette_len}");
+        if ok {
+            assert_eq!(out.row(1), [1.0, 2.0, 3.0], "palette of {palette_len}");
+        }
+    }
+}
+
 #[test]
 fn error_joint_index_out_of_range() {
     let mut s = setup();

@@ -294,10 +294,16 @@ pub(super) fn validate_joints<const K: usize>(
     joints: &[&[u16]; K],
 ) -> Result<(), Error> {
     let n = joints.iter().map(|j| j.len()).max().unwrap_or(0);
-    // Fast check: each slot's largest index (vectorises); only on failure find the first bad
-    // vertex in the documented order.
-    if n == 0 || joints.iter().all(|j| usize::from(largest(j)) < palette_len) {
+    // Fast check (vectorises); only on failure find the first bad vertex in the documented
+    // order. Indices up to `u16::MAX` fit any palette longer than that.
+    if n == 0 {
         return Ok(());
+    }
+    if let Some(last) = palette_len.checked_sub(1) {
+        let last = u16::try_from(last).unwrap_or(u16::MAX);
+        if joints.iter().all(|j| all_at_most(j, last)) {
+            return Ok(());
+        }
     }
     for vertex in 0..n {
         for (influence, j) in joints.iter().enumerate() {
@@ -310,17 +316,12 @@ pub(super) fn validate_joints<const K: usize>(
     Ok(())
 }
 
-/// The largest index (0 for none), in a form that vectorises: sixteen running maxima.
-fn largest(j: &[u16]) -> u16 {
-    let mut acc = [0u16; 16];
-    let mut chunks = j.chunks_exact(16);
-    for c in &mut chunks {
-        for (a, x) in acc.iter_mut().zip(c) {
-            *a = (*a).max(*x);
-        }
-    }
-    let tail = chunks.remainder().iter().fold(0, |m, x| m.max(*x));
-    acc.iter().fold(tail, |m, x| m.max(*x))
+/// Whether every index is at most `last`: an OR of `j − last` saturated at 0, a plain
+/// reduction that the loop vectoriser turns into `psubusw` and `por` even on SSE2. (The
+/// running maximum this replaces, written as sixteen lanes by hand, compiled partly to
+/// scalar compares: 7 % of a 10 000-vertex LBS job.)
+fn all_at_most(j: &[u16], last: u16) -> bool {
+    j.iter().fold(0, |m, x| m | x.saturating_sub(last)) == 0
 }
 
 /// Slot `k`'s slice of vertices `i..end`, for every slot.
