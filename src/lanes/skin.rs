@@ -221,30 +221,28 @@ pub(super) trait Transpose4: Simd {
     fn transpose4(self, r: [Self::V; 4]) -> [Self::V; 4];
 }
 
-/// One chunk's indices or weights as whole four-lane arrays: in place for a whole chunk,
-/// else copies into the caller's zeroed `staged` (lanes without an index read joint 0,
-/// lanes without a weight get 0).
+/// Each slot's first `N` values in place, if every slot holds `N` (a whole chunk).
 #[inline(always)]
-fn chunk4<'a, T: Copy, const K: usize>(
+fn whole_chunk<'a, T, const N: usize, const K: usize>(
     src: &[&'a [T]; K],
-    staged: &'a mut [[T; 4]; K],
-) -> [&'a [T; 4]; K] {
-    let whole = src.iter().all(|x| x.len() >= 4);
-    if !whole {
-        for (d, x) in staged.iter_mut().zip(src) {
-            d.iter_mut().zip(x.iter()).for_each(|(d, x)| *d = *x);
-        }
+) -> Option<[&'a [T; N]; K]> {
+    let first = src.first()?.first_chunk::<N>()?;
+    let mut out = [first; K];
+    for (o, x) in out.iter_mut().zip(src) {
+        *o = x.first_chunk::<N>()?;
     }
-    let staged: &'a [[T; 4]; K] = staged;
-    let mut refs = staged.each_ref();
-    if whole {
-        for (r, x) in refs.iter_mut().zip(src) {
-            if let Some(x) = x.first_chunk::<4>() {
-                *r = x;
-            }
-        }
+    Some(out)
+}
+
+/// Zero-padded copies of each slot's values, for the last, partial chunk (lanes without an
+/// index read joint 0, lanes without a weight get 0). Only that chunk pays for the fill.
+#[inline(always)]
+fn staged_chunk<T: Copy + Default, const N: usize, const K: usize>(src: &[&[T]; K]) -> [[T; N]; K] {
+    let mut out = [[T::default(); N]; K];
+    for (d, x) in out.iter_mut().zip(src) {
+        d.iter_mut().zip(x.iter()).for_each(|(d, x)| *d = *x);
     }
-    refs
+    out
 }
 
 /// [`Simd::blend_matrices`] on a four-lane backend: each lane's record (entries 0..12)
@@ -262,12 +260,26 @@ pub(super) fn blend_matrices_records4<S: Transpose4, P: Precision, const K: usiz
     let Some(last) = palette.len().checked_sub(1) else {
         return [s.splat(0.0); 12];
     };
-    let (mut sj, mut sw) = ([[0u16; 4]; K], [[0.0f32; 4]; K]);
-    let (j, w) = (chunk4(joints, &mut sj), chunk4(weights, &mut sw));
+    if let (Some(j), Some(w)) = (whole_chunk(joints), whole_chunk(weights)) {
+        return blend_records4::<S, P, K>(s, palette, last, &j, &w);
+    }
+    let (j, w) = (staged_chunk(joints), staged_chunk(weights));
+    blend_records4::<S, P, K>(s, palette, last, &j.each_ref(), &w.each_ref())
+}
+
+/// The blend of four lanes' records (`last`: the palette's last index).
+#[inline(always)]
+fn blend_records4<S: Transpose4, P: Precision, const K: usize>(
+    s: S,
+    palette: &[PaletteMatrix],
+    last: usize,
+    j: &[&[u16; 4]; K],
+    w: &[&[f32; 4]; K],
+) -> [S::V; 12] {
     // Lane `v`'s record, written out per lane so that every index is a constant.
     let lane = |v: usize| {
         let mut acc = [s.splat(0.0); 3];
-        for (k, (j, w)) in j.iter().zip(&w).enumerate() {
+        for (k, (j, w)) in j.iter().zip(w).enumerate() {
             let (Some(&j), Some(&w)) = (j.get(v), w.get(v)) else { continue };
             let Some(r) = palette.get(usize::from(j).min(last)) else { continue };
             let w = s.splat(w);
@@ -296,8 +308,14 @@ pub(super) fn gather_dual_quats_records4<S: Transpose4>(
     let Some(last) = palette.len().checked_sub(1) else {
         return [s.splat(0.0); 8];
     };
-    let mut staged = [[0u16; 4]; 1];
-    let [j] = chunk4(&[joints], &mut staged);
+    let staged: [[u16; 4]; 1];
+    let j = match joints.first_chunk::<4>() {
+        Some(j) => j,
+        None => {
+            staged = staged_chunk(&[joints]);
+            &staged[0]
+        }
+    };
     let lane = |v: usize| {
         let j = j.get(v).map_or(0, |j| usize::from(*j).min(last));
         let r = palette.get(j).map_or(&[0.0; 8], |r| &r.0);

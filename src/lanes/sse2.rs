@@ -237,18 +237,15 @@ impl Simd for Sse2 {
             // Short slices (the crate passes whole blocks): float by float.
             return super::transpose_block_by_floats(4, src, dst);
         }
+        // `src` and `dst` hold at least 16 floats: rows 0..4 of 4 floats are inside.
+        let (p, q) = (src.as_ptr(), dst.as_mut_ptr());
+        let row = |o: usize| F32x4(sse!(_mm_loadu_ps(p.add(o))));
+        let [c0, c1, c2, c3] = self.transpose4([row(0), row(4), row(8), row(12)]);
         sse!({
-            // `src` and `dst` hold at least 16 floats: rows 0..4 of 4 floats are inside.
-            let p = src.as_ptr();
-            let (r0, r1) = (_mm_loadu_ps(p), _mm_loadu_ps(p.add(4)));
-            let (r2, r3) = (_mm_loadu_ps(p.add(8)), _mm_loadu_ps(p.add(12)));
-            let (t0, t1) = (_mm_unpacklo_ps(r0, r1), _mm_unpackhi_ps(r0, r1));
-            let (t2, t3) = (_mm_unpacklo_ps(r2, r3), _mm_unpackhi_ps(r2, r3));
-            let q = dst.as_mut_ptr();
-            _mm_storeu_ps(q, _mm_movelh_ps(t0, t2));
-            _mm_storeu_ps(q.add(4), _mm_movehl_ps(t2, t0));
-            _mm_storeu_ps(q.add(8), _mm_movelh_ps(t1, t3));
-            _mm_storeu_ps(q.add(12), _mm_movehl_ps(t3, t1));
+            _mm_storeu_ps(q, c0.0);
+            _mm_storeu_ps(q.add(4), c1.0);
+            _mm_storeu_ps(q.add(8), c2.0);
+            _mm_storeu_ps(q.add(12), c3.0);
         })
     }
     #[inline(always)]

@@ -117,12 +117,10 @@ unsafe fn chain_records<P: Precision>(
                     for (c, m) in ptr.iter().enumerate() {
                         r[SLOT[c]] = sse!(*m.add(p));
                     }
-                    // `r` holds 16 floats on the stack; `load_record` needs 16-byte
-                    // alignment, so copy through an aligned record.
-                    let mut a = [const { MaybeUninit::<[__m128; 4]>::uninit() }; 1];
-                    let a = a.as_mut_ptr().cast::<f32>();
-                    sse!(core::ptr::copy_nonoverlapping(r.as_ptr(), a, 16));
-                    sse!(load_record(a))
+                    // `r` holds 16 floats.
+                    let r = r.as_ptr();
+                    let col = |o: usize| F32x4(sse!(_mm_loadu_ps(r.add(o))));
+                    [col(0), col(4), col(8), col(12)]
                 };
                 product::<P>(&parent, &local)
             } else {
