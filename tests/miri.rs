@@ -313,7 +313,7 @@ fn palette(rng: &mut Rng, p: usize) -> Vec<PaletteMatrix> {
         .collect()
 }
 
-fn skin<const K: usize>(rng: &mut Rng) {
+fn skin<const K: usize>(rng: &mut Rng, dqs: bool) {
     let p = 5;
     let matrices = palette(rng, p);
     let mut duals = vec![PaletteDualQuat([0.0; 8]); p];
@@ -362,33 +362,40 @@ fn skin<const K: usize>(rng: &mut Rng) {
             }
             out
         };
-        for dqs in [false, true] {
-            let want = run(scalar(), dqs, false);
-            written(&want, "skinning");
-            for k in handles(n).into_iter().chain([scalar()]) {
-                for strided in [false, true] {
-                    // The scalar backend only for the strided streams (its SoA run is `want`).
-                    if k == scalar() && !strided {
-                        continue;
-                    }
-                    let got = run(k, dqs, strided);
-                    let what = format!("K = {K}, dqs {dqs}, strided {strided} on {k:?}, n = {n}");
-                    written(&got, &what);
-                    if k.precision() == Mode::Deterministic {
-                        same_bits(&got, &want, &what);
-                    }
+        let want = run(scalar(), dqs, false);
+        written(&want, "skinning");
+        for k in handles(n).into_iter().chain([scalar()]) {
+            for strided in [false, true] {
+                // The scalar backend only for the strided streams (its SoA run is `want`).
+                if k == scalar() && !strided {
+                    continue;
+                }
+                let got = run(k, dqs, strided);
+                let what = format!("K = {K}, dqs {dqs}, strided {strided} on {k:?}, n = {n}");
+                written(&got, &what);
+                if k.precision() == Mode::Deterministic {
+                    same_bits(&got, &want, &what);
                 }
             }
         }
     }
 }
 
+// LBS and DQS apart: `.ci/miri`'s AVX-512 build runs only LBS (miri lacks the mask compares
+// that DQS's sign alignment uses on that backend).
 #[test]
-fn skinning_jobs_on_every_backend_and_tail() {
+fn lbs_jobs_on_every_backend_and_tail() {
     let mut rng = Rng(8);
     // One odd influence count and the common four (each count is its own instantiation).
-    skin::<3>(&mut rng);
-    skin::<4>(&mut rng);
+    skin::<3>(&mut rng, false);
+    skin::<4>(&mut rng, false);
+}
+
+#[test]
+fn dqs_jobs_on_every_backend_and_tail() {
+    let mut rng = Rng(9);
+    skin::<3>(&mut rng, true);
+    skin::<4>(&mut rng, true);
 }
 
 #[test]

@@ -8,7 +8,6 @@ use super::{Avx512, F32x16};
 use crate::lanes::skin::record_offset;
 use crate::lanes::{PaletteDualQuat, PaletteMatrix, Precision, Simd};
 use core::arch::x86_64::*;
-use core::mem::MaybeUninit;
 
 // SAFETY (every block in this file): these functions are only reached through an `Avx512`
 // token, which exists only when AVX-512F was detected (AVX2, AVX and SSE are implied by it);
@@ -57,7 +56,10 @@ pub(super) fn blend_matrices<P: Precision, const K: usize>(
     blend_chunk::<P, K>(s, palette, last, &jr, &wr)
 }
 
-/// One full chunk of [`blend_matrices`] (`palette` not empty, `last = palette.len() − 1`).
+/// One full chunk of [`blend_matrices`] (`palette` not empty, `last = palette.len() − 1`),
+/// each vertex written out by its own call so that every index is a constant: as a loop
+/// over the vertices (the AVX2 backend measured it), the compiler kept the accumulators in
+/// a stack array and computed the offsets apart from their loads.
 #[inline(always)]
 fn blend_chunk<P: Precision, const K: usize>(
     s: Avx512,
@@ -69,22 +71,49 @@ fn blend_chunk<P: Precision, const K: usize>(
     // Indices are u16, so clamping to 65 535 as well changes nothing.
     let last = last.min(usize::from(u16::MAX)) as u32;
     let base = palette.as_ptr().cast::<u8>();
-    let mut acc = [MaybeUninit::<__m512>::uninit(); 16];
-    for (v, a) in acc.iter_mut().enumerate() {
-        let mut sum = s.splat(0.0);
-        for k in 0..K {
-            // The offset is `64·j` with `j <= last < palette.len()`, and a `PaletteMatrix` is
-            // 64 bytes on a 64-byte boundary, so the aligned load reads exactly record `j`.
-            let o = record_offset::<6>(&joints[k][v], last);
-            let m = avx512!(F32x16(_mm512_load_ps(base.add(o).cast::<f32>())));
-            let w = s.splat(weights[k][v]);
-            sum = if k == 0 { w * m } else { P::mul_add(w, m, sum) };
-        }
-        a.write(sum.0);
+    let v = |v| blend_vertex::<P, K>(s, base, last, joints, weights, v);
+    transpose_16x12([
+        v(0),
+        v(1),
+        v(2),
+        v(3),
+        v(4),
+        v(5),
+        v(6),
+        v(7),
+        v(8),
+        v(9),
+        v(10),
+        v(11),
+        v(12),
+        v(13),
+        v(14),
+        v(15),
+    ])
+}
+
+/// Vertex `v`'s blended record (entries 0..16, the last four spare).
+#[inline(always)]
+fn blend_vertex<P: Precision, const K: usize>(
+    s: Avx512,
+    base: *const u8,
+    last: u32,
+    joints: &[&[u16; 16]; K],
+    weights: &[&[f32; 16]; K],
+    v: usize,
+) -> __m512 {
+    let mut sum = s.splat(0.0);
+    for (k, (j, w)) in joints.iter().zip(weights).enumerate() {
+        let (Some(j), Some(w)) = (j.get(v), w.get(v)) else { continue };
+        // The offset is `64·j` with `j <= last < palette.len()` (the caller's `last`), and a
+        // `PaletteMatrix` is 64 bytes on a 64-byte boundary, so the aligned load reads
+        // exactly record `j`.
+        let m =
+            avx512!(F32x16(_mm512_load_ps(base.add(record_offset::<6>(j, last)).cast::<f32>())));
+        let w = s.splat(*w);
+        sum = if k == 0 { w * m } else { P::mul_add(w, m, sum) };
     }
-    // SAFETY: the loop above wrote all 16 entries; `MaybeUninit<__m512>` has the layout of
-    // `__m512`, so the arrays have the same layout.
-    transpose_16x12(avx512!(core::mem::transmute::<[MaybeUninit<__m512>; 16], [__m512; 16]>(acc)))
+    sum.0
 }
 
 /// Rows `a[v]` (vertex `v`, entries `0..16`) to columns: entry `c` of every vertex in lane
