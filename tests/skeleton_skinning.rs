@@ -604,6 +604,61 @@ fn check_bits<const K: usize>(rng: &mut Rng, n: usize) {
     }
 }
 
+/// Positions alone, with normals, with tangents (each its own SoA chunk loop), with and
+/// without a normal palette: each output has the bits of the same output of the run with
+/// all three streams, and the streams not given stay unwritten. Tangents take `palette`
+/// even when there is a normal palette.
+#[test]
+fn every_stream_combination_gives_the_bits_of_the_full_run() {
+    let mut rng = Rng(41);
+    let mesh = Mesh::random(&mut rng, 37, 9);
+    let w = mesh.weights::<4>();
+    let general = general_palette(&mut rng, 9);
+    for k in every_backend_and_mode() {
+        let np = normal_palette_of(k, &general);
+        for npal in [None, Some(np.as_slice())] {
+            let full = run_lbs(k, &general, npal, &mesh, &w);
+            for (normals, tangents) in [(false, false), (true, false), (false, true)] {
+                let n = mesh.len();
+                let mut out = [Soa::<3>::nans(n), Soa::<3>::nans(n), Soa::<3>::nans(n)];
+                let [op, on, ot] = &mut out;
+                let mut job = LbsJob::new(
+                    &general,
+                    mesh.joints::<4>(),
+                    refs(&w),
+                    mesh.pos.vec3s(),
+                    op.vec3s_mut(),
+                );
+                if normals {
+                    job = job.with_normals(mesh.nrm.vec3s(), on.vec3s_mut());
+                }
+                if tangents {
+                    job = job.with_tangents(mesh.tan.vec3s(), ot.vec3s_mut());
+                }
+                job.normal_palette = npal;
+                job.run_with(k).unwrap();
+                let what = |o: usize| {
+                    let np = npal.is_some();
+                    format!(
+                        "{k:?} normals {normals} tangents {tangents} normal palette {np}: output {o}"
+                    )
+                };
+                for (o, given) in [true, normals, tangents].into_iter().enumerate() {
+                    if given {
+                        assert_bit_identical(&out[o], &full[o], &what(o));
+                    } else {
+                        assert!(
+                            (0..n).all(|v| out[o].row(v).iter().all(|x| x.is_nan())),
+                            "{}",
+                            what(o)
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn backends_are_bit_identical() {
     let mut rng = Rng(23);

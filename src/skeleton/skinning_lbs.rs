@@ -166,8 +166,12 @@ impl<const K: usize> Kernel for Lbs<'_, K> {
             normals,
             tangents,
         } = self.job;
+        let normals_given = normals.is_some();
         // SoA streams (the fast path): one chunk loop over plain slices per combination of
-        // streams; anything strided takes the general loop.
+        // streams; anything strided takes the general loop. Normals go through
+        // `normal_palette` where there is one; that test sits outside the chunk loops (one
+        // loop per case): inside, the blended matrix's twelve registers were spilled around
+        // the branch and reloaded.
         match (positions, out_positions, normals, tangents) {
             (In(p), Out(op), None, None) => {
                 lanes::map_skin(
@@ -183,72 +187,70 @@ impl<const K: usize> Kernel for Lbs<'_, K> {
                     },
                 );
             }
-            (In(p), Out(op), Some((In(n), Out(on))), None) => {
-                let ([px, py, pz], [nx, ny, nz]) = (p.c, n.c);
-                let ([a, b, c], [d, e, f]) = (op.c, on.c);
-                lanes::map_skin(
-                    s,
-                    &joints,
-                    &weights,
-                    [px, py, pz, nx, ny, nz],
-                    [a, b, c, d, e, f],
-                    #[inline(always)]
-                    |j, w, [x, y, z, u, v, t]| {
-                        let m = s.blend_matrices::<P, K>(palette, j, w);
-                        let [a, b, c] = transform_point::<S::V, P>(&m, [x, y, z]);
-                        let [d, e, f] = match normal_palette {
-                            Some(np) => transform_vector::<S::V, P>(
-                                &s.blend_matrices::<P, K>(np, j, w),
-                                [u, v, t],
-                            ),
-                            None => transform_vector::<S::V, P>(&m, [u, v, t]),
-                        };
-                        [a, b, c, d, e, f]
-                    },
-                );
-            }
-            (In(p), Out(op), None, Some((In(t), Out(ot)))) => {
-                let ([px, py, pz], [tx, ty, tz]) = (p.c, t.c);
-                let ([a, b, c], [d, e, f]) = (op.c, ot.c);
-                lanes::map_skin(
-                    s,
-                    &joints,
-                    &weights,
-                    [px, py, pz, tx, ty, tz],
-                    [a, b, c, d, e, f],
-                    #[inline(always)]
-                    |j, w, [x, y, z, u, v, t]| {
-                        let m = s.blend_matrices::<P, K>(palette, j, w);
-                        let [a, b, c] = transform_point::<S::V, P>(&m, [x, y, z]);
-                        let [d, e, f] = transform_vector::<S::V, P>(&m, [u, v, t]);
-                        [a, b, c, d, e, f]
-                    },
-                );
+            (In(p), Out(op), Some((In(v), Out(ov))), None)
+            | (In(p), Out(op), None, Some((In(v), Out(ov)))) => {
+                let ([px, py, pz], [vx, vy, vz]) = (p.c, v.c);
+                let ([a, b, c], [d, e, f]) = (op.c, ov.c);
+                let (inputs, outputs) = ([px, py, pz, vx, vy, vz], [a, b, c, d, e, f]);
+                // Tangents alone always take `palette`; normals take `normal_palette`.
+                let np = if normals_given { normal_palette } else { None };
+                match np {
+                    None => lanes::map_skin(
+                        s,
+                        &joints,
+                        &weights,
+                        inputs,
+                        outputs,
+                        #[inline(always)]
+                        |j, w, x| point_vector::<S, P, K>(s, palette, j, w, x),
+                    ),
+                    Some(np) => lanes::map_skin(
+                        s,
+                        &joints,
+                        &weights,
+                        inputs,
+                        outputs,
+                        #[inline(always)]
+                        |j, w, x| point_normal::<S, P, K>(s, palette, np, j, w, x).0,
+                    ),
+                }
             }
             (In(p), Out(op), Some((In(n), Out(on))), Some((In(t), Out(ot)))) => {
                 let ([px, py, pz], [nx, ny, nz], [tx, ty, tz]) = (p.c, n.c, t.c);
                 let ([a, b, c], [d, e, f], [g, h, k]) = (op.c, on.c, ot.c);
-                lanes::map_skin(
-                    s,
-                    &joints,
-                    &weights,
-                    [px, py, pz, nx, ny, nz, tx, ty, tz],
-                    [a, b, c, d, e, f, g, h, k],
-                    #[inline(always)]
-                    |j, w, [x, y, z, u, v, t, q, r, o]| {
-                        let m = s.blend_matrices::<P, K>(palette, j, w);
-                        let [a, b, c] = transform_point::<S::V, P>(&m, [x, y, z]);
-                        let [d, e, f] = match normal_palette {
-                            Some(np) => transform_vector::<S::V, P>(
-                                &s.blend_matrices::<P, K>(np, j, w),
-                                [u, v, t],
-                            ),
-                            None => transform_vector::<S::V, P>(&m, [u, v, t]),
-                        };
-                        let [g, h, k] = transform_vector::<S::V, P>(&m, [q, r, o]);
-                        [a, b, c, d, e, f, g, h, k]
-                    },
-                );
+                let inputs = [px, py, pz, nx, ny, nz, tx, ty, tz];
+                let outputs = [a, b, c, d, e, f, g, h, k];
+                match normal_palette {
+                    None => lanes::map_skin(
+                        s,
+                        &joints,
+                        &weights,
+                        inputs,
+                        outputs,
+                        #[inline(always)]
+                        |j, w, [x, y, z, u, v, t, q, r, o]| {
+                            let m = s.blend_matrices::<P, K>(palette, j, w);
+                            let [a, b, c] = transform_point::<S::V, P>(&m, [x, y, z]);
+                            let [d, e, f] = transform_vector::<S::V, P>(&m, [u, v, t]);
+                            let [g, h, k] = transform_vector::<S::V, P>(&m, [q, r, o]);
+                            [a, b, c, d, e, f, g, h, k]
+                        },
+                    ),
+                    Some(np) => lanes::map_skin(
+                        s,
+                        &joints,
+                        &weights,
+                        inputs,
+                        outputs,
+                        #[inline(always)]
+                        |j, w, [x, y, z, u, v, t, q, r, o]| {
+                            let ([a, b, c, d, e, f], m) =
+                                point_normal::<S, P, K>(s, palette, np, j, w, [x, y, z, u, v, t]);
+                            let [g, h, k] = transform_vector::<S::V, P>(&m, [q, r, o]);
+                            [a, b, c, d, e, f, g, h, k]
+                        },
+                    ),
+                }
             }
             (positions, mut out_positions, mut normals, mut tangents) => {
                 let n = positions.len();
@@ -280,6 +282,39 @@ impl<const K: usize> Kernel for Lbs<'_, K> {
             }
         }
     }
+}
+
+/// One chunk's positions and one vector stream, both through the blend of `palette`.
+#[inline(always)]
+fn point_vector<S: Simd, P: Precision, const K: usize>(
+    s: S,
+    palette: &[PaletteMatrix],
+    j: &[&[u16]; K],
+    w: &[&[f32]; K],
+    [x, y, z, u, v, t]: [S::V; 6],
+) -> [S::V; 6] {
+    let m = s.blend_matrices::<P, K>(palette, j, w);
+    let [a, b, c] = transform_point::<S::V, P>(&m, [x, y, z]);
+    let [d, e, f] = transform_vector::<S::V, P>(&m, [u, v, t]);
+    [a, b, c, d, e, f]
+}
+
+/// One chunk's positions through the blend of `palette` and normals through that of
+/// `normal_palette`; also returns the first blend (for tangents).
+#[inline(always)]
+fn point_normal<S: Simd, P: Precision, const K: usize>(
+    s: S,
+    palette: &[PaletteMatrix],
+    normal_palette: &[PaletteMatrix],
+    j: &[&[u16]; K],
+    w: &[&[f32]; K],
+    [x, y, z, u, v, t]: [S::V; 6],
+) -> ([S::V; 6], [S::V; 12]) {
+    let m = s.blend_matrices::<P, K>(palette, j, w);
+    let [a, b, c] = transform_point::<S::V, P>(&m, [x, y, z]);
+    let n = s.blend_matrices::<P, K>(normal_palette, j, w);
+    let [d, e, f] = transform_vector::<S::V, P>(&n, [u, v, t]);
+    ([a, b, c, d, e, f], m)
 }
 
 /// `A p + t` for the affine `m` (column-major, translation last), each row summed left to
