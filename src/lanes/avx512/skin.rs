@@ -57,9 +57,9 @@ pub(super) fn blend_matrices<P: Precision, const K: usize>(
 }
 
 /// One full chunk of [`blend_matrices`] (`palette` not empty, `last = palette.len() − 1`),
-/// each vertex written out by its own call so that every index is a constant: as a loop
-/// over the vertices (the AVX2 backend measured it), the compiler kept the accumulators in
-/// a stack array and computed the offsets apart from their loads.
+/// each vertex written out by its own call so that every index is a constant and the
+/// sixteen records stay in registers: as a loop over the vertices, the compiler stored each
+/// blended record to a stack array and reloaded it for the transpose.
 #[inline(always)]
 fn blend_chunk<P: Precision, const K: usize>(
     s: Avx512,
