@@ -637,24 +637,50 @@ fn every_stream_combination_gives_the_bits_of_the_full_run() {
                 }
                 job.normal_palette = npal;
                 job.run_with(k).unwrap();
-                let what = |o: usize| {
-                    let np = npal.is_some();
-                    format!(
-                        "{k:?} normals {normals} tangents {tangents} normal palette {np}: output {o}"
-                    )
-                };
-                for (o, given) in [true, normals, tangents].into_iter().enumerate() {
-                    if given {
-                        assert_bit_identical(&out[o], &full[o], &what(o));
-                    } else {
-                        assert!(
-                            (0..n).all(|v| out[o].row(v).iter().all(|x| x.is_nan())),
-                            "{}",
-                            what(o)
-                        );
-                    }
-                }
+                let what = format!("{k:?} normal palette {}", npal.is_some());
+                check_subset(&out, &full, normals, tangents, &what);
             }
+        }
+    }
+}
+
+/// The same for DQS (no normal palette there).
+#[test]
+fn every_dqs_stream_combination_gives_the_bits_of_the_full_run() {
+    let mut rng = Rng(43);
+    let mesh = Mesh::random(&mut rng, 37, 9);
+    let w = mesh.weights::<4>();
+    let dq = ref_dq_palette(&rigid_palette(&mut rng, 9));
+    for k in every_backend_and_mode() {
+        let full = run_dqs(k, &dq, &mesh, &w);
+        for (normals, tangents) in [(false, false), (true, false), (false, true)] {
+            let n = mesh.len();
+            let mut out = [Soa::<3>::nans(n), Soa::<3>::nans(n), Soa::<3>::nans(n)];
+            let [op, on, ot] = &mut out;
+            let mut job =
+                DqsJob::new(&dq, mesh.joints::<4>(), refs(&w), mesh.pos.vec3s(), op.vec3s_mut());
+            if normals {
+                job = job.with_normals(mesh.nrm.vec3s(), on.vec3s_mut());
+            }
+            if tangents {
+                job = job.with_tangents(mesh.tan.vec3s(), ot.vec3s_mut());
+            }
+            job.run_with(k).unwrap();
+            check_subset(&out, &full, normals, tangents, &format!("{k:?} dqs"));
+        }
+    }
+}
+
+/// Positions always, normals and tangents where given, have the full run's bits; the
+/// outputs not given are still NaN (unwritten).
+fn check_subset(out: &Out, full: &Out, normals: bool, tangents: bool, what: &str) {
+    for (o, given) in [true, normals, tangents].into_iter().enumerate() {
+        let what = format!("{what}, normals {normals} tangents {tangents}: output {o}");
+        if given {
+            assert_bit_identical(&out[o], &full[o], &what);
+        } else {
+            let n = out[o].len();
+            assert!((0..n).all(|v| out[o].row(v).iter().all(|x| x.is_nan())), "{what}");
         }
     }
 }
