@@ -190,6 +190,33 @@ fn matches_sampling_then_blending_bit_for_bit() {
     }
 }
 
+/// The job's own loops for the common case (every clip LINEAR, no joint weights, no additive
+/// layers, weights computed once per job), with every rotation formula, zero weights and
+/// totals below the threshold (the rest pose's share), against the two jobs.
+#[test]
+fn the_linear_path_matches_sampling_then_blending_bit_for_bit() {
+    let mut rng = Rng(91);
+    for n in [0usize, 1, 5, 8, 16, 17, 33, 49, 256] {
+        for layers in 0..=MAX_CLIP_LAYERS {
+            for rotation in ROTATIONS {
+                let mut case = random_case(&mut rng, n, layers);
+                case.clips =
+                    (0..layers).map(|_| random_clip(&mut rng, n, Interpolation::Linear)).collect();
+                case.joint_weights = vec![None; layers];
+                case.additive.clear();
+                case.rotation = rotation;
+                for k in every_backend_and_mode() {
+                    let what = format!(
+                        "{k:?} n={n} layers={layers} weights={:?} {:?} {rotation:?}",
+                        case.weights, case.wrap
+                    );
+                    assert_bit_identical(&case.fused(k).unwrap(), &case.staged(k), &what);
+                }
+            }
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Validation: one test per failure condition, and nothing written.
 

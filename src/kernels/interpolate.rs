@@ -112,6 +112,22 @@ impl Interpolation for Slerp {
     }
 }
 
+/// [`Slerp`] for `t ∈ [0, 1]` only, as sampling has it (a segment's fraction): the same
+/// polynomial form and the same bits there, without the extrapolation branch, whose code in
+/// the same loop costs registers even when it is never taken. Outside `[0, 1]` the result is
+/// the polynomial's, not slerp's; callers guarantee the range.
+#[derive(Clone, Copy)]
+pub(crate) struct SlerpUnit;
+
+impl Interpolation for SlerpUnit {
+    #[inline(always)]
+    fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
+        let d = dot::<V, P>(a, b);
+        let c = d.abs().min(t.splat_like(1.0));
+        half_angle_slerp::<V, P, true>(a, b, t, c, shortest_path_sign(d))
+    }
+}
+
 /// Slerp by its trigonometric formula, for any `t` (given `c = min(|a·b|, 1)` and the
 /// shortest-path sign): with `u = t` for `t ≤ ½`, `u = 1 − t` above (exact),
 /// `p = sin(uθ)/sin θ` and `q = sin((1 − u)θ)/sin θ = cos(uθ) − cos θ · p` (the sine

@@ -149,14 +149,17 @@ pub(super) fn check_layers(
 
 /// Where a blended layer's pose comes from, a chunk of joints at a time: a pose in memory
 /// ([`BlendLayer`]) or a clip sampled on the way
-/// ([`SampledBlendingJob`](super::SampledBlendingJob)).
+/// ([`SampledBlendingJob`](super::SampledBlendingJob)). Rotations and the linear components
+/// are asked for separately: the blend runs them as two loops.
 pub(super) trait LayerSource {
     /// The layer's weight.
     fn weight(&self) -> f32;
     /// Its per-joint weights, if any.
     fn joint_weights(&self) -> Option<&[f32]>;
-    /// The 10 components of its pose for joints `j..j + len`.
-    fn pose<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 10];
+    /// Its rotations (`x y z w`) for joints `j..j + len`.
+    fn rotation<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 4];
+    /// Its translations then scales (`tx ty tz sx sy sz`) for joints `j..j + len`.
+    fn linear<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 6];
 }
 
 impl LayerSource for BlendLayer<'_> {
@@ -169,9 +172,27 @@ impl LayerSource for BlendLayer<'_> {
         self.joint_weights
     }
     #[inline(always)]
-    fn pose<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 10] {
-        load_pose(s, &self.pose, j, len)
+    fn rotation<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 4] {
+        rotation_rows(&self.pose).load(s, j, len)
     }
+    #[inline(always)]
+    fn linear<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 6] {
+        linear_rows(&self.pose).load(s, j, len)
+    }
+}
+
+/// A pose's rotation rows, `x y z w`.
+#[inline(always)]
+pub(super) fn rotation_rows<'a>(pose: &Trs<'a>) -> Rows<'a, 4> {
+    let [_, _, _, rx, ry, rz, rw, _, _, _] = pose.c;
+    Rows::new([rx, ry, rz, rw])
+}
+
+/// A pose's translation then scale rows, `tx ty tz sx sy sz`.
+#[inline(always)]
+pub(super) fn linear_rows<'a>(pose: &Trs<'a>) -> Rows<'a, 6> {
+    let [tx, ty, tz, _, _, _, _, sx, sy, sz] = pose.c;
+    Rows::new([tx, ty, tz, sx, sy, sz])
 }
 
 /// Blends validated layers on `kernels`' backend and mode.
@@ -205,12 +226,6 @@ struct Blend<'a, L> {
     out: [&'a mut [f32]; 10],
 }
 
-/// The 10 components of a pose for joints `j..j + len`.
-#[inline(always)]
-fn load_pose<S: Simd>(s: S, pose: &Trs<'_>, j: usize, len: usize) -> [S::V; 10] {
-    Rows::new(pose.c).load(s, j, len)
-}
-
 /// A layer's weight for joints `j..j + len`.
 #[inline(always)]
 fn layer_weight<S: Simd, L: LayerSource>(s: S, layer: &L, j: usize, len: usize) -> S::V {
@@ -226,98 +241,180 @@ fn layer_weight<S: Simd, L: LayerSource>(s: S, layer: &L, j: usize, len: usize) 
     }
 }
 
-/// Adds `w·x` to the accumulated pose `acc`, flipping the rotation term into the hemisphere
-/// of the accumulated rotation.
+/// The total weight of the layers at joints `j..j + len` (summed in order), or `None` if
+/// no layer has a non-zero weight.
 #[inline(always)]
-fn accumulate<V: Vector, P: Precision>(acc: &mut [V; 10], x: [V; 10], w: V) {
-    let q = [x[3], x[4], x[5], x[6]];
-    let d = quat_dot([acc[3], acc[4], acc[5], acc[6]], q);
-    let zero = w.splat_like(0.0);
-    let wq = V::select(d.lt(zero), -w, w);
-    let ws = [w, w, w, wq, wq, wq, wq, w, w, w];
-    for ((a, x), w) in acc.iter_mut().zip(x).zip(ws) {
-        *a = P::mul_add(x, w, *a);
+fn total_weight<S: Simd, L: LayerSource>(s: S, layers: &[L], j: usize, len: usize) -> Option<S::V> {
+    let mut total = None;
+    for l in layers.iter().filter(|l| l.weight() != 0.0) {
+        let w = layer_weight(s, l, j, len);
+        total = Some(match total {
+            Some(t) => t + w,
+            None => w,
+        });
+    }
+    total
+}
+
+/// Adds `w·q` to the accumulated rotation `acc`, with `q` flipped into its hemisphere.
+#[inline(always)]
+pub(super) fn accumulate_rotation<V: Vector, P: Precision>(acc: &mut [V; 4], q: [V; 4], w: V) {
+    let d = quat_dot(*acc, q);
+    let wq = V::select(d.lt(w.splat_like(0.0)), -w, w);
+    for (a, q) in acc.iter_mut().zip(q) {
+        *a = P::mul_add(q, wq, *a);
     }
 }
 
 impl<L: LayerSource> Kernel for Blend<'_, L> {
     type Output = ();
+    /// Two loops over the joints, rotations then translations and scales, each writing its
+    /// own output rows: the components do not depend on each other (only on the weights,
+    /// computed in each loop), and one loop over all ten spilled most of its values to the
+    /// stack.
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
         let Blend { layers, additive, rest, threshold, rest_needed, out } = self;
         let n = rest.len();
-        let mut out = RowsMut::new(out);
-        let zero = s.splat(0.0);
-        let one = s.splat(1.0);
+        let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = out;
+        let blend = BlendChunk { layers, additive, threshold, rest_needed };
+        let (rest_rotation, rest_linear) = (rotation_rows(&rest), linear_rows(&rest));
+        let mut out = RowsMut::new([rx, ry, rz, rw]);
         let mut j = 0;
         while j < n {
             let len = if n - j < S::LANES { n - j } else { S::LANES };
-            // Total weight W of the layers at these joints.
-            let mut total = zero;
-            let mut any = false;
-            for l in layers.iter().filter(|l| l.weight() != 0.0) {
-                let w = layer_weight(s, l, j, len);
-                total = if any { total + w } else { w };
-                any = true;
-            }
-            let mut pose = [zero; 10];
-            if !any {
-                pose = load_pose(s, &rest, j, len);
-            } else {
-                let denom = total.max(s.splat(threshold));
+            out.store(s, j, len, blend.rotation::<S, P>(s, &rest_rotation, j, len));
+            j += len;
+        }
+        let mut out = RowsMut::new([tx, ty, tz, sx, sy, sz]);
+        let mut j = 0;
+        while j < n {
+            let len = if n - j < S::LANES { n - j } else { S::LANES };
+            out.store(s, j, len, blend.linear::<S, P>(s, &rest_linear, j, len));
+            j += len;
+        }
+    }
+}
+
+/// What both loops of [`Blend`] need for a chunk.
+struct BlendChunk<'a, L> {
+    layers: &'a [L],
+    additive: &'a [BlendLayer<'a>],
+    threshold: f32,
+    rest_needed: bool,
+}
+
+impl<L: LayerSource> BlendChunk<'_, L> {
+    /// The blended rotations of joints `j..j + len`: the layers' weighted sum, each term in
+    /// the hemisphere of the sum so far, the rest pose's share below the threshold,
+    /// normalised; then the additive layers.
+    #[inline(always)]
+    fn rotation<S: Simd, P: Precision>(
+        &self,
+        s: S,
+        rest: &Rows<'_, 4>,
+        j: usize,
+        len: usize,
+    ) -> [S::V; 4] {
+        let (zero, one) = (s.splat(0.0), s.splat(1.0));
+        let mut q = match total_weight(s, self.layers, j, len) {
+            None => rest.load(s, j, len),
+            Some(total) => {
+                let denom = total.max(s.splat(self.threshold));
                 let inv = P::recip(denom);
+                let mut q = [zero; 4];
                 let mut first = true;
-                for l in layers.iter().filter(|l| l.weight() != 0.0) {
+                for l in self.layers.iter().filter(|l| l.weight() != 0.0) {
                     let w = layer_weight(s, l, j, len) * inv;
-                    let x = l.pose::<S, P>(s, j, len);
+                    let x = l.rotation::<S, P>(s, j, len);
                     if first {
-                        for (p, x) in pose.iter_mut().zip(x) {
-                            *p = x * w;
-                        }
+                        q = [x[0] * w, x[1] * w, x[2] * w, x[3] * w];
                         first = false;
                     } else {
-                        accumulate::<S::V, P>(&mut pose, x, w);
+                        accumulate_rotation::<S::V, P>(&mut q, x, w);
                     }
                 }
-                let r = if rest_needed { Some(load_pose(s, &rest, j, len)) } else { None };
+                let r = if self.rest_needed { Some(rest.load(s, j, len)) } else { None };
                 if let Some(r) = r {
-                    accumulate::<S::V, P>(&mut pose, r, (denom - total) * inv);
+                    accumulate_rotation::<S::V, P>(&mut q, r, (denom - total) * inv);
                 }
-                let q = [pose[3], pose[4], pose[5], pose[6]];
                 let k = P::rsqrt(quat_dot(q, q));
-                for c in pose.iter_mut().take(7).skip(3) {
+                for c in q.iter_mut() {
                     *c = *c * k;
                 }
                 if let Some(r) = r {
                     let none = total.le(zero);
-                    for (p, r) in pose.iter_mut().zip(r) {
-                        *p = S::V::select(none, r, *p);
+                    for (c, r) in q.iter_mut().zip(r) {
+                        *c = S::V::select(none, r, *c);
                     }
                 }
+                q
             }
-            for l in additive.iter().filter(|l| l.weight != 0.0) {
-                let w = layer_weight(s, l, j, len);
-                let x = load_pose(s, &l.pose, j, len);
-                for (p, x) in pose.iter_mut().zip(x).take(3) {
-                    *p = P::mul_add(x, w, *p);
-                }
-                // nlerp(1, ±q_add, w) with the sign making its w component ≥ 0.
-                let ws = w.flip_sign(x[6]);
-                let a = [x[3] * ws, x[4] * ws, x[5] * ws, P::mul_add(x[6].abs() - one, w, one)];
-                let k = P::rsqrt(quat_dot(a, a));
-                let a = [a[0] * k, a[1] * k, a[2] * k, a[3] * k];
-                let q = quat_mul(a, [pose[3], pose[4], pose[5], pose[6]]);
-                pose[3..7].copy_from_slice(&q);
-                let u = one - w;
-                // Slices, not `.skip(7)` (an out-of-line `Zip::nth` call, see skinning_dqs).
-                let (p, x) =
-                    (pose.get_mut(7..).unwrap_or_default(), x.get(7..).unwrap_or_default());
-                for (p, x) in p.iter_mut().zip(x) {
-                    *p = *p * P::mul_add(*x, w, u);
-                }
-            }
-            out.store(s, j, len, pose);
-            j += len;
+        };
+        for l in self.additive.iter().filter(|l| l.weight != 0.0) {
+            let w = layer_weight(s, l, j, len);
+            let [x, y, z, qw] = l.rotation::<S, P>(s, j, len);
+            // nlerp(1, ±q_add, w) with the sign making its w component ≥ 0.
+            let ws = w.flip_sign(qw);
+            let a = [x * ws, y * ws, z * ws, P::mul_add(qw.abs() - one, w, one)];
+            let k = P::rsqrt(quat_dot(a, a));
+            q = quat_mul([a[0] * k, a[1] * k, a[2] * k, a[3] * k], q);
         }
+        q
+    }
+
+    /// The blended translations and scales of joints `j..j + len` (`tx ty tz sx sy sz`): the
+    /// layers' weighted sum with the rest pose's share; then the additive layers (translations
+    /// added, scales multiplied by `1 − w + w·s`).
+    #[inline(always)]
+    fn linear<S: Simd, P: Precision>(
+        &self,
+        s: S,
+        rest: &Rows<'_, 6>,
+        j: usize,
+        len: usize,
+    ) -> [S::V; 6] {
+        let zero = s.splat(0.0);
+        let mut p = match total_weight(s, self.layers, j, len) {
+            None => rest.load(s, j, len),
+            Some(total) => {
+                let denom = total.max(s.splat(self.threshold));
+                let inv = P::recip(denom);
+                let mut p = [zero; 6];
+                let mut first = true;
+                for l in self.layers.iter().filter(|l| l.weight() != 0.0) {
+                    let w = layer_weight(s, l, j, len) * inv;
+                    let x = l.linear::<S, P>(s, j, len);
+                    for (p, x) in p.iter_mut().zip(x) {
+                        *p = if first { x * w } else { P::mul_add(x, w, *p) };
+                    }
+                    first = false;
+                }
+                if self.rest_needed {
+                    let r = rest.load(s, j, len);
+                    let w = (denom - total) * inv;
+                    let none = total.le(zero);
+                    for (p, r) in p.iter_mut().zip(r) {
+                        *p = S::V::select(none, r, P::mul_add(r, w, *p));
+                    }
+                }
+                p
+            }
+        };
+        for l in self.additive.iter().filter(|l| l.weight != 0.0) {
+            let w = layer_weight(s, l, j, len);
+            let x = l.linear::<S, P>(s, j, len);
+            let u = s.splat(1.0) - w;
+            let ([t0, t1, t2, s0, s1, s2], [x0, x1, x2, x3, x4, x5]) = (p, x);
+            p = [
+                P::mul_add(x0, w, t0),
+                P::mul_add(x1, w, t1),
+                P::mul_add(x2, w, t2),
+                s0 * P::mul_add(x3, w, u),
+                s1 * P::mul_add(x4, w, u),
+                s2 * P::mul_add(x5, w, u),
+            ];
+        }
+        p
     }
 }

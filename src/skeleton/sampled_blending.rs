@@ -4,11 +4,19 @@
 //! registers and blended there, so no intermediate pose is written or read again.
 
 use super::blending::{self, BlendLayer, LayerSource};
+use super::clip::ChannelKind;
 use super::clip::Clip;
-use super::sampling::{LinearRotation, Segment, Wrap, check_time, linear_rows, sample};
-use crate::lanes::{Precision, Rows, Simd};
+use super::sampling::{
+    LinearRotation, LinearRows, Segment, Wrap, check_time, linear_lerp, linear_rotation,
+    linear_rows, sample_rotation, sample_vec3,
+};
+use crate::dispatch::Kernel;
+use crate::kernels::algebra::quat_dot;
+use crate::kernels::interpolate::{Interpolation, Nlerp, SlerpFast, SlerpUnit};
+use crate::lanes::{Precision, RowsMut, Simd, Vector};
 use crate::soa::{Trs, TrsMut, expect_len};
 use crate::{Error, Kernels};
+use core::marker::PhantomData;
 
 /// The most clip layers one [`SampledBlendingJob`] takes.
 pub const MAX_CLIP_LAYERS: usize = 8;
@@ -113,47 +121,144 @@ impl<'a> SampledBlendingJob<'a> {
     /// Validates, then runs on `kernels`' backend and mode.
     pub fn run_with(self, kernels: Kernels) -> Result<(), Error> {
         self.validate()?;
-        let Some(first) = self.layers.first() else {
+        let SampledBlendingJob { layers, wrap, rotation, additive, rest_pose, threshold, output } =
+            self;
+        let frame = Frame { additive, rest: rest_pose, threshold, output };
+        // Each layer's key search, once for the job. Only small values are copied from here
+        // on: arrays of rows by value were a fifth of a 64-joint job, in `memmove`.
+        let sampled: [Option<Sampled<'_, '_>>; MAX_CLIP_LAYERS] =
+            core::array::from_fn(|i| layers.get(i).map(|l| Sampled::new(l, wrap)));
+        let Some(first) = sampled.first().and_then(Option::as_ref) else {
             let none: &[BlendLayer<'_>] = &[];
-            blending::run(
-                kernels,
-                none,
-                self.additive,
-                self.rest_pose,
-                self.threshold,
-                self.output,
-            );
+            frame.blend(kernels, none);
             return Ok(());
         };
-        // Each layer's key search, once for the job (slots past the layers are never read).
-        let mut sampled = [Sampled::new(first, self.wrap, self.rotation); MAX_CLIP_LAYERS];
-        for (s, l) in sampled.iter_mut().zip(self.layers).skip(1) {
-            *s = Sampled::new(l, self.wrap, self.rotation);
+        let pick = |i: usize| sampled.get(i).and_then(Option::as_ref).unwrap_or(first);
+        let n = layers.len();
+        if !sampled.iter().flatten().all(|l| l.rows.is_some()) {
+            let general: [General<'_, '_>; MAX_CLIP_LAYERS] =
+                core::array::from_fn(|i| General { sampled: pick(i), rotation });
+            frame.blend(kernels, general.get(..n).unwrap_or_default());
+            return Ok(());
         }
-        let sampled = sampled.get(..self.layers.len()).unwrap_or_default();
-        blending::run(kernels, sampled, self.additive, self.rest_pose, self.threshold, self.output);
+        // Every clip LINEAR (sampled motion, the common case): loops with the formula fixed.
+        match rotation {
+            LinearRotation::Slerp => frame.linear::<SlerpUnit>(kernels, pick, n),
+            LinearRotation::SlerpFast => frame.linear::<SlerpFast>(kernels, pick, n),
+            LinearRotation::Nlerp => frame.linear::<Nlerp>(kernels, pick, n),
+        }
         Ok(())
     }
 }
 
-/// A clip layer with its segment and rows found: a [`LayerSource`] sampled chunk by chunk.
-#[derive(Clone, Copy)]
-struct Sampled<'l, 'a> {
-    layer: &'l ClipLayer<'a>,
-    segment: Segment,
-    linear: Option<Rows<'a, 20>>,
-    rotation: LinearRotation,
+/// What the blend takes besides the layers.
+struct Frame<'a> {
+    additive: &'a [BlendLayer<'a>],
+    rest: Trs<'a>,
+    threshold: f32,
+    output: TrsMut<'a>,
 }
 
-impl<'l, 'a> Sampled<'l, 'a> {
-    fn new(layer: &'l ClipLayer<'a>, wrap: Wrap, rotation: LinearRotation) -> Self {
-        let segment = Segment::locate(layer.clip.times(), layer.time, wrap);
-        let linear = linear_rows(&layer.clip, &segment);
-        Sampled { layer, segment, linear, rotation }
+impl Frame<'_> {
+    fn blend<L: LayerSource>(self, kernels: Kernels, layers: &[L]) {
+        blending::run(kernels, layers, self.additive, self.rest, self.threshold, self.output);
+    }
+
+    /// The blend of `n` LINEAR layers (`pick(i)` the i-th) with the rotation formula `R`:
+    /// [`LinearBlend`] when there are no joint weights and no additive layers, else the
+    /// general blend.
+    fn linear<'s, 'a: 's, R: Interpolation>(
+        self,
+        kernels: Kernels,
+        pick: impl Fn(usize) -> &'s Sampled<'s, 'a>,
+        n: usize,
+    ) {
+        let layers: [LinearLayer<'s, 'a, R>; MAX_CLIP_LAYERS] =
+            core::array::from_fn(|i| LinearLayer::new(pick(i)));
+        let layers = layers.get(..n).unwrap_or_default();
+        let plain =
+            self.additive.is_empty() && layers.iter().all(|l| l.layer.joint_weights.is_none());
+        match layers.first() {
+            Some(first) if plain => {
+                let Frame { rest, threshold, output, .. } = self;
+                kernels.run(LinearBlend::new(*first, layers, rest, threshold, output));
+            }
+            _ => self.blend(kernels, layers),
+        }
     }
 }
 
-impl LayerSource for Sampled<'_, '_> {
+/// A clip layer with its segment found, and its rows when all its channels are LINEAR
+/// ([`linear_rows`], split into rotation and linear rows).
+struct Sampled<'l, 'a> {
+    layer: &'l ClipLayer<'a>,
+    segment: Segment,
+    rows: Option<LinearRows<'a>>,
+}
+
+impl<'l, 'a> Sampled<'l, 'a> {
+    fn new(layer: &'l ClipLayer<'a>, wrap: Wrap) -> Self {
+        let segment = Segment::locate(layer.clip.times(), layer.time, wrap);
+        let rows = linear_rows(&layer.clip, &segment);
+        Sampled { layer, segment, rows }
+    }
+}
+
+/// A clip layer of any interpolation modes: a [`LayerSource`] by the general formulas.
+#[derive(Clone, Copy)]
+struct General<'s, 'a> {
+    sampled: &'s Sampled<'s, 'a>,
+    rotation: LinearRotation,
+}
+
+impl LayerSource for General<'_, '_> {
+    #[inline(always)]
+    fn weight(&self) -> f32 {
+        self.sampled.layer.weight
+    }
+    #[inline(always)]
+    fn joint_weights(&self) -> Option<&[f32]> {
+        self.sampled.layer.joint_weights
+    }
+    #[inline(always)]
+    fn rotation<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 4] {
+        let Sampled { layer, segment, .. } = self.sampled;
+        sample_rotation::<S, P>(s, &layer.clip, segment, self.rotation, j, len)
+    }
+    #[inline(always)]
+    fn linear<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 6] {
+        let Sampled { layer, segment, .. } = self.sampled;
+        let clip = &layer.clip;
+        let [tx, ty, tz] = sample_vec3::<S, P>(s, clip, ChannelKind::Translation, segment, j, len);
+        let [sx, sy, sz] = sample_vec3::<S, P>(s, clip, ChannelKind::Scale, segment, j, len);
+        [tx, ty, tz, sx, sy, sz]
+    }
+}
+
+/// A clip layer whose channels are all LINEAR, with the rotation formula `R`: a
+/// [`LayerSource`] from its rows, with no per-chunk choice of formulas.
+struct LinearLayer<'s, 'a, R> {
+    layer: &'s ClipLayer<'a>,
+    rows: Option<&'s LinearRows<'a>>,
+    t: f32,
+    formula: PhantomData<R>,
+}
+
+impl<R> Clone for LinearLayer<'_, '_, R> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<R> Copy for LinearLayer<'_, '_, R> {}
+
+impl<'s, 'a, R> LinearLayer<'s, 'a, R> {
+    fn new(sampled: &'s Sampled<'s, 'a>) -> Self {
+        let t = sampled.segment.fraction();
+        LinearLayer { layer: sampled.layer, rows: sampled.rows.as_ref(), t, formula: PhantomData }
+    }
+}
+
+impl<R: Interpolation> LayerSource for LinearLayer<'_, '_, R> {
     #[inline(always)]
     fn weight(&self) -> f32 {
         self.layer.weight
@@ -162,9 +267,147 @@ impl LayerSource for Sampled<'_, '_> {
     fn joint_weights(&self) -> Option<&[f32]> {
         self.layer.joint_weights
     }
+    /// Zeros for a layer without rows (which callers exclude).
     #[inline(always)]
-    fn pose<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 10] {
-        let (clip, seg) = (&self.layer.clip, &self.segment);
-        sample::<S, P>(s, clip, seg, self.linear.as_ref(), self.rotation, j, len)
+    fn rotation<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 4] {
+        match self.rows {
+            Some(rows) => linear_rotation::<S, P, R>(s, &rows.rotation, self.t, j, len),
+            None => [s.splat(0.0); 4],
+        }
+    }
+    #[inline(always)]
+    fn linear<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 6] {
+        match self.rows {
+            Some(rows) => linear_lerp::<S, P>(s, &rows.linear, self.t, j, len),
+            None => [s.splat(0.0); 6],
+        }
+    }
+}
+
+/// The common case as its own loops: every layer LINEAR, no joint weights, no additive
+/// layers. The layer weights, their total and its reciprocal are then the same for every
+/// chunk and are computed once, as vectors, before the loops (the same operations in the
+/// same order as [`blending::run`]'s per chunk, so the same bits).
+struct LinearBlend<'s, 'a, R> {
+    /// The layers of non-zero weight, in order (slots from `count` on are not used).
+    layers: [LinearLayer<'s, 'a, R>; MAX_CLIP_LAYERS],
+    count: usize,
+    rest: Trs<'a>,
+    threshold: f32,
+    out: [&'a mut [f32]; 10],
+}
+
+impl<'s, 'a, R> LinearBlend<'s, 'a, R> {
+    /// `first`: the first of `all`, which also fills the unused slots.
+    fn new(
+        first: LinearLayer<'s, 'a, R>,
+        all: &[LinearLayer<'s, 'a, R>],
+        rest: Trs<'a>,
+        threshold: f32,
+        out: TrsMut<'a>,
+    ) -> Self {
+        let mut layers = [first; MAX_CLIP_LAYERS];
+        let mut count = 0;
+        for (slot, l) in layers.iter_mut().zip(all.iter().filter(|l| l.layer.weight != 0.0)) {
+            *slot = *l;
+            count += 1;
+        }
+        LinearBlend { layers, count, rest, threshold, out: out.c }
+    }
+}
+
+impl<R: Interpolation> Kernel for LinearBlend<'_, '_, R> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        let LinearBlend { layers, count, rest, threshold, out } = self;
+        let layers = layers.get(..count).unwrap_or_default();
+        let n = rest.len();
+        let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = out;
+        let (rest_rotation, rest_linear) =
+            (blending::rotation_rows(&rest), blending::linear_rows(&rest));
+        let mut out_rotation = RowsMut::new([rx, ry, rz, rw]);
+        let mut out_linear = RowsMut::new([tx, ty, tz, sx, sy, sz]);
+        let Some((first, others)) = layers.split_first() else {
+            // No layer of non-zero weight: the rest pose.
+            let mut j = 0;
+            while j < n {
+                let len = if n - j < S::LANES { n - j } else { S::LANES };
+                out_rotation.store(s, j, len, rest_rotation.load(s, j, len));
+                out_linear.store(s, j, len, rest_linear.load(s, j, len));
+                j += len;
+            }
+            return;
+        };
+        // The total weight, summed in order, as `blending::run` sums it (in lanes, and as a
+        // scalar for its choice of the rest pose).
+        let mut total = s.splat(first.layer.weight);
+        let mut scalar_total = first.layer.weight;
+        for l in others {
+            total = total + s.splat(l.layer.weight);
+            scalar_total += l.layer.weight;
+        }
+        // Never NaN: the weights are finite and ≥ 0.
+        let rest_needed = scalar_total < threshold;
+        let denom = total.max(s.splat(threshold));
+        let inv = P::recip(denom);
+        let rest_weight = (denom - total) * inv;
+        let no_weight = total.le(s.splat(0.0));
+        let mut weights = [s.splat(0.0); MAX_CLIP_LAYERS];
+        for (w, l) in weights.iter_mut().zip(layers) {
+            *w = s.splat(l.layer.weight) * inv;
+        }
+        let [w0, w_others @ ..] = weights;
+
+        // Rotations: each layer's interpolation, its sign aligned to the running sum, the
+        // weighted sum normalised.
+        let mut j = 0;
+        while j < n {
+            let len = if n - j < S::LANES { n - j } else { S::LANES };
+            let q = first.rotation::<S, P>(s, j, len);
+            let mut acc = [q[0] * w0, q[1] * w0, q[2] * w0, q[3] * w0];
+            // By reference: iterating the array by value copied it every chunk.
+            for (l, w) in others.iter().zip(&w_others) {
+                let q = l.rotation::<S, P>(s, j, len);
+                blending::accumulate_rotation::<S::V, P>(&mut acc, q, *w);
+            }
+            let r = if rest_needed { Some(rest_rotation.load(s, j, len)) } else { None };
+            if let Some(r) = r {
+                blending::accumulate_rotation::<S::V, P>(&mut acc, r, rest_weight);
+            }
+            let k = P::rsqrt(quat_dot(acc, acc));
+            let mut q = [acc[0] * k, acc[1] * k, acc[2] * k, acc[3] * k];
+            if let Some(r) = r {
+                for (q, r) in q.iter_mut().zip(r) {
+                    *q = S::V::select(no_weight, r, *q);
+                }
+            }
+            out_rotation.store(s, j, len, q);
+            j += len;
+        }
+
+        // Translations and scales: lerps, weighted sums.
+        let mut j = 0;
+        while j < n {
+            let len = if n - j < S::LANES { n - j } else { S::LANES };
+            let mut acc = first.linear::<S, P>(s, j, len);
+            for a in acc.iter_mut() {
+                *a = *a * w0;
+            }
+            for (l, w) in others.iter().zip(&w_others) {
+                let x = l.linear::<S, P>(s, j, len);
+                for (a, x) in acc.iter_mut().zip(x) {
+                    *a = P::mul_add(x, *w, *a);
+                }
+            }
+            if rest_needed {
+                let r = rest_linear.load(s, j, len);
+                for (a, r) in acc.iter_mut().zip(r) {
+                    *a = S::V::select(no_weight, r, P::mul_add(r, rest_weight, *a));
+                }
+            }
+            out_linear.store(s, j, len, acc);
+            j += len;
+        }
     }
 }

@@ -10,7 +10,7 @@
 use super::clip::{ChannelKind, Clip, Interpolation, Interpolations};
 use crate::dispatch::Kernel;
 use crate::kernels::algebra::quat_normalize;
-use crate::kernels::interpolate::{Interpolation as _, Nlerp, Slerp, SlerpFast};
+use crate::kernels::interpolate::{Interpolation as Interpolate, Nlerp, SlerpFast, SlerpUnit};
 use crate::lanes::{MAX_LANES, Precision, Rows, RowsMut, Simd, Vector};
 use crate::soa::{TrsMut, components, components_mut, expect_len};
 use crate::{Error, Kernels};
@@ -90,6 +90,8 @@ impl Segment {
         let (t0, t1) =
             (times.get(i - 1).copied().unwrap_or(first), times.get(i).copied().unwrap_or(last));
         let d = t1 - t0;
+        // In [0, 1]: `t − t0 ≥ 0`, and an overflow to ∞/∞ = NaN is taken to 1 by `min`
+        // (sampling relies on it: `SlerpUnit`).
         let s = ((t - t0) / d).min(1.0);
         let (s2, s3) = (s * s, s * s * s);
         let hermite = [
@@ -99,6 +101,11 @@ impl Segment {
             d * (s3 - s2),
         ];
         Segment { k0: i - 1, k1: i, step: i - 1, s, hermite }
+    }
+
+    /// The fraction `s ∈ [0, 1]` of the way from the earlier key to the next.
+    pub(crate) fn fraction(&self) -> f32 {
+        self.s
     }
 }
 
@@ -270,15 +277,66 @@ impl Kernel for Single<'_> {
     fn run<S: Simd, P: Precision>(self, s: S) {
         let Single { clip, segment, rotation, out } = self;
         let n = clip.joints();
-        let linear = linear_rows(&clip, &segment);
-        let mut out = RowsMut::new(out);
-        let mut j = 0;
-        while j < n {
-            let len = if n - j < S::LANES { n - j } else { S::LANES };
-            let r = sample::<S, P>(s, &clip, &segment, linear.as_ref(), rotation, j, len);
-            out.store(s, j, len, r);
-            j += len;
+        // Rotations, then translations and scales, as two loops writing their own rows:
+        // one loop over all ten components kept most of them on the stack.
+        let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = out;
+        let mut out_rotation = RowsMut::new([rx, ry, rz, rw]);
+        let mut out_linear = RowsMut::new([tx, ty, tz, sx, sy, sz]);
+        let seg = &segment;
+        if let Some(LinearRows { rotation: rot, linear: lin }) = linear_rows(&clip, seg) {
+            let t = seg.s;
+            match rotation {
+                LinearRotation::Slerp => for_chunks::<S>(n, |j, len| {
+                    out_rotation.store(
+                        s,
+                        j,
+                        len,
+                        linear_rotation::<S, P, SlerpUnit>(s, &rot, t, j, len),
+                    );
+                }),
+                LinearRotation::SlerpFast => for_chunks::<S>(n, |j, len| {
+                    out_rotation.store(
+                        s,
+                        j,
+                        len,
+                        linear_rotation::<S, P, SlerpFast>(s, &rot, t, j, len),
+                    );
+                }),
+                LinearRotation::Nlerp => for_chunks::<S>(n, |j, len| {
+                    out_rotation.store(
+                        s,
+                        j,
+                        len,
+                        linear_rotation::<S, P, Nlerp>(s, &rot, t, j, len),
+                    );
+                }),
+            }
+            for_chunks::<S>(n, |j, len| {
+                out_linear.store(s, j, len, linear_lerp::<S, P>(s, &lin, t, j, len));
+            });
+        } else {
+            for_chunks::<S>(n, |j, len| {
+                let q = sample_rotation::<S, P>(s, &clip, seg, rotation, j, len);
+                out_rotation.store(s, j, len, q);
+            });
+            for_chunks::<S>(n, |j, len| {
+                let [tx, ty, tz] =
+                    sample_vec3::<S, P>(s, &clip, ChannelKind::Translation, seg, j, len);
+                let [sx, sy, sz] = sample_vec3::<S, P>(s, &clip, ChannelKind::Scale, seg, j, len);
+                out_linear.store(s, j, len, [tx, ty, tz, sx, sy, sz]);
+            });
         }
+    }
+}
+
+/// `f(j, len)` for each chunk of `n` joints, `len` the lanes of `S` or fewer in the last.
+#[inline(always)]
+fn for_chunks<S: Simd>(n: usize, mut f: impl FnMut(usize, usize)) {
+    let mut j = 0;
+    while j < n {
+        let len = if n - j < S::LANES { n - j } else { S::LANES };
+        f(j, len);
+        j += len;
     }
 }
 
@@ -297,6 +355,18 @@ impl Kernel for Crowd<'_> {
     type Output = ();
     #[inline(always)]
     fn run<S: Simd, P: Precision>(self, s: S) {
+        match self.rotation {
+            LinearRotation::Slerp => self.run_with::<S, P, SlerpUnit>(s),
+            LinearRotation::SlerpFast => self.run_with::<S, P, SlerpFast>(s),
+            LinearRotation::Nlerp => self.run_with::<S, P, Nlerp>(s),
+        }
+    }
+}
+
+impl Crowd<'_> {
+    /// The job, `R` the formula of LINEAR rotations (`self.rotation`'s).
+    #[inline(always)]
+    fn run_with<S: Simd, P: Precision, R: Interpolate>(self, s: S) {
         let Crowd { clip, times, wrap, rotation, out } = self;
         let lanes = S::LANES;
         let (joints, chars) = (clip.joints(), times.len());
@@ -322,7 +392,16 @@ impl Kernel for Crowd<'_> {
                 let nj = if joints - j0 < lanes { joints - j0 } else { lanes };
                 let mut rows_of = RowsMut::new(components_mut(&mut tile, block, block));
                 for (ch, (seg, rows)) in segments.iter().zip(&linear).enumerate().take(nc) {
-                    let r = sample::<S, P>(s, &clip, seg, rows.as_ref(), rotation, j0, nj);
+                    let r = match rows {
+                        Some(LinearRows { rotation: rot, linear: lin }) => {
+                            let [q0, q1, q2, q3] =
+                                linear_rotation::<S, P, R>(s, rot, seg.s, j0, nj);
+                            let [t0, t1, t2, s0, s1, s2] =
+                                linear_lerp::<S, P>(s, lin, seg.s, j0, nj);
+                            [t0, t1, t2, q0, q1, q2, q3, s0, s1, s2]
+                        }
+                        None => sample_chunk::<S, P>(s, &clip, seg, rotation, j0, nj),
+                    };
                     rows_of.store(s, ch * lanes, lanes, r);
                 }
                 // Rows `ch ≥ nc` of a block hold an earlier chunk's characters (or zeros):
@@ -342,82 +421,78 @@ impl Kernel for Crowd<'_> {
     }
 }
 
-/// The rows of keys `seg.k0` and `seg.k1` for every component — translation's three of
-/// each key, then rotation's four, then scale's three — when every channel of the clip is
-/// LINEAR (the common case, and that of sampled motion); otherwise `None`.
+/// The rows of keys `seg.k0` and `seg.k1` when every channel of the clip is LINEAR (the
+/// common case, and that of sampled motion), otherwise `None`: the rotation rows (`k0`'s
+/// `x y z w`, then `k1`'s) and the translation and scale rows (`k0`'s translation and
+/// scale, then `k1`'s), read by separate loops.
 ///
-/// Found once per sample, they make a chunk's 20 loads cost one range check, not one each.
-pub(super) fn linear_rows<'a>(clip: &Clip<'a>, seg: &Segment) -> Option<Rows<'a, 20>> {
+/// Found once per sample, they make a chunk's loads cost one range check, not one each.
+pub(super) fn linear_rows<'a>(clip: &Clip<'a>, seg: &Segment) -> Option<LinearRows<'a>> {
+    let kinds = [ChannelKind::Translation, ChannelKind::Rotation, ChannelKind::Scale];
+    if kinds.iter().any(|k| clip.modes(*k) != LINEAR) {
+        return None;
+    }
     let (n, stride) = (clip.joints(), clip.stride());
-    let mut rows: [&[f32]; 20] = [&[]; 20];
-    let mut slots = rows.iter_mut();
-    for (kind, c) in
-        [(ChannelKind::Translation, 3), (ChannelKind::Rotation, 4), (ChannelKind::Scale, 3)]
-    {
-        if clip.modes(kind) != LINEAR {
-            return None;
+    let row = |kind: ChannelKind, k: usize, i: usize| {
+        let c = kind.components();
+        let start = (k * c + i) * stride;
+        clip.channel(kind).values.get(start..start + n)
+    };
+    let (t, r, sc) = (ChannelKind::Translation, ChannelKind::Rotation, ChannelKind::Scale);
+    let mut rotation: [&[f32]; 8] = [&[]; 8];
+    let mut linear: [&[f32]; 12] = [&[]; 12];
+    for (h, k) in [seg.k0, seg.k1].into_iter().enumerate() {
+        for i in 0..4 {
+            *rotation.get_mut(4 * h + i)? = row(r, k, i)?;
         }
-        let values = clip.channel(kind).values;
-        for k in [seg.k0, seg.k1] {
-            for i in 0..c {
-                let start = (k * c + i) * stride;
-                *slots.next()? = values.get(start..start + n)?;
-            }
+        for i in 0..3 {
+            *linear.get_mut(6 * h + i)? = row(t, k, i)?;
+            *linear.get_mut(6 * h + 3 + i)? = row(sc, k, i)?;
         }
     }
-    Some(Rows::new(rows))
+    Some(LinearRows { rotation: Rows::new(rotation), linear: Rows::new(linear) })
 }
 
-/// Joints `j..j + len` of the clip at `seg`: from `linear` (the clip's [`linear_rows`] at
-/// `seg`) when there are any, else by the general formulas. Both give the same bits.
-#[inline(always)]
-pub(super) fn sample<S: Simd, P: Precision>(
-    s: S,
-    clip: &Clip<'_>,
-    seg: &Segment,
-    linear: Option<&Rows<'_, 20>>,
-    rotation: LinearRotation,
-    j: usize,
-    len: usize,
-) -> [S::V; 10] {
-    match linear {
-        Some(rows) => sample_linear::<S, P>(s, rows, seg.s, rotation, j, len),
-        None => sample_chunk::<S, P>(s, clip, seg, rotation, j, len),
-    }
+/// [`linear_rows`]' result.
+#[derive(Clone, Copy)]
+pub(super) struct LinearRows<'a> {
+    pub(super) rotation: Rows<'a, 8>,
+    pub(super) linear: Rows<'a, 12>,
 }
 
-/// [`sample_chunk`] for a clip whose channels are all LINEAR, from its [`linear_rows`]: the
-/// same formulas in the same order.
+/// The rotations of joints `j..j + len` from [`linear_rows`]' rotation rows, by the formula `R`.
 #[inline(always)]
-fn sample_linear<S: Simd, P: Precision>(
+pub(super) fn linear_rotation<S: Simd, P: Precision, R: Interpolate>(
     s: S,
-    rows: &Rows<'_, 20>,
+    rows: &Rows<'_, 8>,
     t: f32,
-    rotation: LinearRotation,
     j: usize,
     len: usize,
-) -> [S::V; 10] {
-    let [ax, ay, az, bx, by, bz, p0, p1, p2, p3, q0, q1, q2, q3, cx, cy, cz, dx, dy, dz] =
-        rows.load(s, j, len);
+) -> [S::V; 4] {
+    let [a0, a1, a2, a3, b0, b1, b2, b3] = rows.load(s, j, len);
+    R::eval::<S::V, P>([a0, a1, a2, a3], [b0, b1, b2, b3], s.splat(t))
+}
+
+/// The translations and scales (`tx ty tz sx sy sz`) of joints `j..j + len` from
+/// [`linear_rows`]' linear rows.
+#[inline(always)]
+pub(super) fn linear_lerp<S: Simd, P: Precision>(
+    s: S,
+    rows: &Rows<'_, 12>,
+    t: f32,
+    j: usize,
+    len: usize,
+) -> [S::V; 6] {
+    let [a0, a1, a2, a3, a4, a5, b0, b1, b2, b3, b4, b5] = rows.load(s, j, len);
     let t = s.splat(t);
     let u = s.splat(1.0) - t;
-    let (a, b) = ([p0, p1, p2, p3], [q0, q1, q2, q3]);
-    let [rx, ry, rz, rw] = match rotation {
-        LinearRotation::Slerp => Slerp::eval::<S::V, P>(a, b, t),
-        LinearRotation::SlerpFast => SlerpFast::eval::<S::V, P>(a, b, t),
-        LinearRotation::Nlerp => Nlerp::eval::<S::V, P>(a, b, t),
-    };
     [
-        P::mul_add(ax, u, bx * t),
-        P::mul_add(ay, u, by * t),
-        P::mul_add(az, u, bz * t),
-        rx,
-        ry,
-        rz,
-        rw,
-        P::mul_add(cx, u, dx * t),
-        P::mul_add(cy, u, dy * t),
-        P::mul_add(cz, u, dz * t),
+        P::mul_add(a0, u, b0 * t),
+        P::mul_add(a1, u, b1 * t),
+        P::mul_add(a2, u, b2 * t),
+        P::mul_add(a3, u, b3 * t),
+        P::mul_add(a4, u, b4 * t),
+        P::mul_add(a5, u, b5 * t),
     ]
 }
 
@@ -524,7 +599,7 @@ fn cubic<S: Simd, P: Precision, const C: usize>(
 
 /// Translation or scale for joints `j..j + len`.
 #[inline(always)]
-fn sample_vec3<S: Simd, P: Precision>(
+pub(super) fn sample_vec3<S: Simd, P: Precision>(
     s: S,
     clip: &Clip<'_>,
     kind: ChannelKind,
@@ -572,7 +647,7 @@ fn sample_vec3<S: Simd, P: Precision>(
 
 /// Rotation for joints `j..j + len`.
 #[inline(always)]
-fn sample_rotation<S: Simd, P: Precision>(
+pub(super) fn sample_rotation<S: Simd, P: Precision>(
     s: S,
     clip: &Clip<'_>,
     seg: &Segment,
@@ -593,7 +668,7 @@ fn sample_rotation<S: Simd, P: Precision>(
         let b = key::<S, 4>(s, ch.values, stride, seg.k1, j, len);
         let t = s.splat(seg.s);
         out = match rotation {
-            LinearRotation::Slerp => Slerp::eval::<S::V, P>(a, b, t),
+            LinearRotation::Slerp => SlerpUnit::eval::<S::V, P>(a, b, t),
             LinearRotation::SlerpFast => SlerpFast::eval::<S::V, P>(a, b, t),
             LinearRotation::Nlerp => Nlerp::eval::<S::V, P>(a, b, t),
         };
