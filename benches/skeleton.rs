@@ -550,6 +550,18 @@ fn sampling_blending<M: Measurement>(c: &mut Criterion<M>) {
                 SampledBlendingJob::new(&layers, rest.view(), out.view_mut()).run_with(k).unwrap();
             });
         }
+        // One pass with the cheaper LINEAR rotation formulas (nlerp is ozz-animation's).
+        for (formula, rotation) in
+            [("nlerp", LinearRotation::Nlerp), ("slerpfast", LinearRotation::SlerpFast)]
+        {
+            bench(&mut g, &format!("fused-{formula}-dispatched"), joints, || {
+                let layers =
+                    [ClipLayer::new(a.view(), 0.37, 0.3), ClipLayer::new(b.view(), 0.52, 0.7)];
+                let mut job = SampledBlendingJob::new(&layers, rest.view(), out.view_mut());
+                job.rotation = rotation;
+                job.run_with(black_box(Kernels::new())).unwrap();
+            });
+        }
         let (ga, gb) = (GlamClip::new(&ca), GlamClip::new(&cb));
         let mut gout = vec![(Vec3::ZERO, Quat::IDENTITY, Vec3::ONE); joints];
         bench(&mut g, "glam", joints, || {
