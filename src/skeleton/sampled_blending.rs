@@ -43,7 +43,8 @@ impl<'a> ClipLayer<'a> {
     }
 }
 
-/// Samples clips and blends the samples, in one pass over the joints.
+/// Samples clips and blends the samples without intermediate poses (one loop over the joints
+/// for the rotations, one for the translations and scales, each reading only its own rows).
 ///
 /// The result is bit for bit what sampling each layer's clip at its time (with the job's
 /// [`wrap`](Self::wrap) and [`rotation`](Self::rotation)) with
