@@ -37,3 +37,14 @@ pub use sampling::{CrowdSamplingJob, LinearRotation, SamplingJob, Wrap};
 pub use skinning_dqs::{DqsJob, DualQuatPaletteJob};
 pub use skinning_lbs::LbsJob;
 pub use skinning_streams::{Strided, StridedMut, Vec3Stream, Vec3StreamMut};
+
+/// `f(j, len)` for each chunk of `n` joints, `len` the lanes of `S` or fewer in the last.
+#[inline(always)]
+fn for_chunks<S: crate::lanes::Simd>(n: usize, mut f: impl FnMut(usize, usize)) {
+    let mut j = 0;
+    while j < n {
+        let len = if n - j < S::LANES { n - j } else { S::LANES };
+        f(j, len);
+        j += len;
+    }
+}

@@ -134,15 +134,23 @@ impl<'a> SampledBlendingJob<'a> {
             frame.blend(kernels, none);
             return Ok(());
         };
-        let pick = |i: usize| sampled.get(i).and_then(Option::as_ref).unwrap_or(first);
         let n = layers.len();
-        if !sampled.iter().flatten().all(|l| l.rows.is_some()) {
+        let all_linear = sampled.iter().flatten().all(|l| l.rows.is_some());
+        let Some(first_rows) = first.rows.as_ref().filter(|_| all_linear) else {
+            let pick = |i: usize| sampled.get(i).and_then(Option::as_ref).unwrap_or(first);
             let general: [General<'_, '_>; MAX_CLIP_LAYERS] =
                 core::array::from_fn(|i| General { sampled: pick(i), rotation });
             frame.blend(kernels, general.get(..n).unwrap_or_default());
             return Ok(());
-        }
+        };
         // Every clip LINEAR (sampled motion, the common case): loops with the formula fixed.
+        // (Slots past the layers repeat the first; they are never read.)
+        let pick = |i: usize| match sampled.get(i).and_then(Option::as_ref) {
+            Some(Sampled { layer, segment, rows: Some(rows) }) => {
+                (*layer, rows, segment.fraction())
+            }
+            _ => (first.layer, first_rows, first.segment.fraction()),
+        };
         match rotation {
             LinearRotation::Slerp => frame.linear::<SlerpUnit>(kernels, pick, n),
             LinearRotation::SlerpFast => frame.linear::<SlerpFast>(kernels, pick, n),
@@ -171,19 +179,23 @@ impl Frame<'_> {
     fn linear<'s, 'a: 's, R: Interpolation>(
         self,
         kernels: Kernels,
-        pick: impl Fn(usize) -> &'s Sampled<'s, 'a>,
+        pick: impl Fn(usize) -> (&'s ClipLayer<'a>, &'s LinearRows<'a>, f32),
         n: usize,
     ) {
-        let layers: [LinearLayer<'s, 'a, R>; MAX_CLIP_LAYERS] =
-            core::array::from_fn(|i| LinearLayer::new(pick(i)));
+        let layers: [LinearLayer<'s, 'a, R>; MAX_CLIP_LAYERS] = core::array::from_fn(|i| {
+            let (layer, rows, t) = pick(i);
+            LinearLayer { layer, rows, t, formula: PhantomData }
+        });
         let layers = layers.get(..n).unwrap_or_default();
         let plain =
             self.additive.is_empty() && layers.iter().all(|l| l.layer.joint_weights.is_none());
-        match layers.first() {
+        let mut used = layers.iter().filter(|l| l.layer.weight != 0.0);
+        match used.next() {
             Some(first) if plain => {
                 let Frame { rest, threshold, output, .. } = self;
-                kernels.run(LinearBlend::new(*first, layers, rest, threshold, output));
+                kernels.run(LinearBlend::new(*first, used, rest, threshold, output));
             }
+            // Also no layer of non-zero weight: the rest pose, as the general blend gives it.
             _ => self.blend(kernels, layers),
         }
     }
@@ -240,7 +252,7 @@ impl LayerSource for General<'_, '_> {
 /// [`LayerSource`] from its rows, with no per-chunk choice of formulas.
 struct LinearLayer<'s, 'a, R> {
     layer: &'s ClipLayer<'a>,
-    rows: Option<&'s LinearRows<'a>>,
+    rows: &'s LinearRows<'a>,
     t: f32,
     formula: PhantomData<R>,
 }
@@ -252,13 +264,6 @@ impl<R> Clone for LinearLayer<'_, '_, R> {
 }
 impl<R> Copy for LinearLayer<'_, '_, R> {}
 
-impl<'s, 'a, R> LinearLayer<'s, 'a, R> {
-    fn new(sampled: &'s Sampled<'s, 'a>) -> Self {
-        let t = sampled.segment.fraction();
-        LinearLayer { layer: sampled.layer, rows: sampled.rows.as_ref(), t, formula: PhantomData }
-    }
-}
-
 impl<R: Interpolation> LayerSource for LinearLayer<'_, '_, R> {
     #[inline(always)]
     fn weight(&self) -> f32 {
@@ -268,27 +273,22 @@ impl<R: Interpolation> LayerSource for LinearLayer<'_, '_, R> {
     fn joint_weights(&self) -> Option<&[f32]> {
         self.layer.joint_weights
     }
-    /// Zeros for a layer without rows (which callers exclude).
     #[inline(always)]
     fn rotation<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 4] {
-        match self.rows {
-            Some(rows) => linear_rotation::<S, P, R>(s, &rows.rotation, self.t, j, len),
-            None => [s.splat(0.0); 4],
-        }
+        linear_rotation::<S, P, R>(s, &self.rows.rotation, self.t, j, len)
     }
     #[inline(always)]
     fn linear<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 6] {
-        match self.rows {
-            Some(rows) => linear_lerp::<S, P>(s, &rows.linear, self.t, j, len),
-            None => [s.splat(0.0); 6],
-        }
+        linear_lerp::<S, P>(s, &self.rows.linear, self.t, j, len)
     }
 }
 
 /// The common case as its own loops: every layer LINEAR, no joint weights, no additive
-/// layers. The layer weights, their total and its reciprocal are then the same for every
-/// chunk and are computed once, as vectors, before the loops (the same operations in the
-/// same order as [`blending::run`]'s per chunk, so the same bits).
+/// layers, at least one layer of non-zero weight. The layer weights, their total and its
+/// reciprocal are then the same for every chunk and are computed once, as vectors, before
+/// the loops (the same operations in the same order as [`blending::run`]'s per chunk, so the
+/// same bits). The total is > 0 (a sum of weights > 0), so the general blend's fallback to
+/// the rest pose where it is 0 never applies.
 struct LinearBlend<'s, 'a, R> {
     /// The layers of non-zero weight, in order (slots from `count` on are not used).
     layers: [LinearLayer<'s, 'a, R>; MAX_CLIP_LAYERS],
@@ -299,17 +299,23 @@ struct LinearBlend<'s, 'a, R> {
 }
 
 impl<'s, 'a, R> LinearBlend<'s, 'a, R> {
-    /// `first`: the first of `all`, which also fills the unused slots.
-    fn new(
+    /// `first` and then `others`: the layers of non-zero weight; `first` also fills the
+    /// unused slots.
+    fn new<'l>(
         first: LinearLayer<'s, 'a, R>,
-        all: &[LinearLayer<'s, 'a, R>],
+        others: impl Iterator<Item = &'l LinearLayer<'s, 'a, R>>,
         rest: Trs<'a>,
         threshold: f32,
         out: TrsMut<'a>,
-    ) -> Self {
+    ) -> Self
+    where
+        's: 'l,
+        'a: 'l,
+        R: 'l,
+    {
         let mut layers = [first; MAX_CLIP_LAYERS];
-        let mut count = 0;
-        for (slot, l) in layers.iter_mut().zip(all.iter().filter(|l| l.layer.weight != 0.0)) {
+        let mut count = 1;
+        for (slot, l) in layers.iter_mut().skip(1).zip(others) {
             *slot = *l;
             count += 1;
         }
@@ -330,14 +336,6 @@ impl<R: Interpolation> Kernel for LinearBlend<'_, '_, R> {
         let mut out_rotation = RowsMut::new([rx, ry, rz, rw]);
         let mut out_linear = RowsMut::new([tx, ty, tz, sx, sy, sz]);
         let Some((first, others)) = layers.split_first() else {
-            // No layer of non-zero weight: the rest pose.
-            let mut j = 0;
-            while j < n {
-                let len = if n - j < S::LANES { n - j } else { S::LANES };
-                out_rotation.store(s, j, len, rest_rotation.load(s, j, len));
-                out_linear.store(s, j, len, rest_linear.load(s, j, len));
-                j += len;
-            }
             return;
         };
         // The total weight, summed in order, as `blending::run` sums it (in lanes, and as a
@@ -353,7 +351,6 @@ impl<R: Interpolation> Kernel for LinearBlend<'_, '_, R> {
         let denom = total.max(s.splat(threshold));
         let inv = P::recip(denom);
         let rest_weight = (denom - total) * inv;
-        let no_weight = total.le(s.splat(0.0));
         let mut weights = [s.splat(0.0); MAX_CLIP_LAYERS];
         for (w, l) in weights.iter_mut().zip(layers) {
             *w = s.splat(l.layer.weight) * inv;
@@ -362,6 +359,8 @@ impl<R: Interpolation> Kernel for LinearBlend<'_, '_, R> {
 
         // Rotations: each layer's interpolation, its sign aligned to the running sum, the
         // weighted sum normalised.
+        // `while` loops, not `for_chunks` closures: those were not inlined here, and the
+        // job ran 25× slower with AVX2.
         let mut j = 0;
         while j < n {
             let len = if n - j < S::LANES { n - j } else { S::LANES };
@@ -372,18 +371,12 @@ impl<R: Interpolation> Kernel for LinearBlend<'_, '_, R> {
                 let q = l.rotation::<S, P>(s, j, len);
                 blending::accumulate_rotation::<S::V, P>(&mut acc, q, *w);
             }
-            let r = if rest_needed { Some(rest_rotation.load(s, j, len)) } else { None };
-            if let Some(r) = r {
+            if rest_needed {
+                let r = rest_rotation.load(s, j, len);
                 blending::accumulate_rotation::<S::V, P>(&mut acc, r, rest_weight);
             }
             let k = P::rsqrt(quat_dot(acc, acc));
-            let mut q = [acc[0] * k, acc[1] * k, acc[2] * k, acc[3] * k];
-            if let Some(r) = r {
-                for (q, r) in q.iter_mut().zip(r) {
-                    *q = S::V::select(no_weight, r, *q);
-                }
-            }
-            out_rotation.store(s, j, len, q);
+            out_rotation.store(s, j, len, [acc[0] * k, acc[1] * k, acc[2] * k, acc[3] * k]);
             j += len;
         }
 
@@ -404,7 +397,7 @@ impl<R: Interpolation> Kernel for LinearBlend<'_, '_, R> {
             if rest_needed {
                 let r = rest_linear.load(s, j, len);
                 for (a, r) in acc.iter_mut().zip(r) {
-                    *a = S::V::select(no_weight, r, P::mul_add(r, rest_weight, *a));
+                    *a = P::mul_add(r, rest_weight, *a);
                 }
             }
             out_linear.store(s, j, len, acc);

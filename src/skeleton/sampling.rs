@@ -8,6 +8,7 @@
 //! of the two keys around the time, whole vectors of joints at once: no gathers.
 
 use super::clip::{ChannelKind, Clip, Interpolation, Interpolations};
+use super::for_chunks;
 use crate::dispatch::Kernel;
 use crate::kernels::algebra::quat_normalize;
 use crate::kernels::interpolate::{Interpolation as Interpolate, Nlerp, SlerpFast, SlerpUnit};
@@ -286,30 +287,13 @@ impl Kernel for Single<'_> {
         if let Some(LinearRows { rotation: rot, linear: lin }) = linear_rows(&clip, seg) {
             let t = seg.s;
             match rotation {
-                LinearRotation::Slerp => for_chunks::<S>(n, |j, len| {
-                    out_rotation.store(
-                        s,
-                        j,
-                        len,
-                        linear_rotation::<S, P, SlerpUnit>(s, &rot, t, j, len),
-                    );
-                }),
-                LinearRotation::SlerpFast => for_chunks::<S>(n, |j, len| {
-                    out_rotation.store(
-                        s,
-                        j,
-                        len,
-                        linear_rotation::<S, P, SlerpFast>(s, &rot, t, j, len),
-                    );
-                }),
-                LinearRotation::Nlerp => for_chunks::<S>(n, |j, len| {
-                    out_rotation.store(
-                        s,
-                        j,
-                        len,
-                        linear_rotation::<S, P, Nlerp>(s, &rot, t, j, len),
-                    );
-                }),
+                LinearRotation::Slerp => {
+                    rotations::<S, P, SlerpUnit>(s, n, &rot, t, &mut out_rotation)
+                }
+                LinearRotation::SlerpFast => {
+                    rotations::<S, P, SlerpFast>(s, n, &rot, t, &mut out_rotation)
+                }
+                LinearRotation::Nlerp => rotations::<S, P, Nlerp>(s, n, &rot, t, &mut out_rotation),
             }
             for_chunks::<S>(n, |j, len| {
                 out_linear.store(s, j, len, linear_lerp::<S, P>(s, &lin, t, j, len));
@@ -329,15 +313,18 @@ impl Kernel for Single<'_> {
     }
 }
 
-/// `f(j, len)` for each chunk of `n` joints, `len` the lanes of `S` or fewer in the last.
+/// Joints `0..n`: the rotations of [`linear_rotation`] by the formula `R`, into `out`.
 #[inline(always)]
-fn for_chunks<S: Simd>(n: usize, mut f: impl FnMut(usize, usize)) {
-    let mut j = 0;
-    while j < n {
-        let len = if n - j < S::LANES { n - j } else { S::LANES };
-        f(j, len);
-        j += len;
-    }
+fn rotations<S: Simd, P: Precision, R: Interpolate>(
+    s: S,
+    n: usize,
+    rows: &Rows<'_, 8>,
+    t: f32,
+    out: &mut RowsMut<'_, 4>,
+) {
+    for_chunks::<S>(n, |j, len| {
+        out.store(s, j, len, linear_rotation::<S, P, R>(s, rows, t, j, len));
+    });
 }
 
 struct Crowd<'a> {
