@@ -10,8 +10,8 @@ use proptest::prelude::*;
 use quatlanes::reference::{self, Hierarchy, Mat4, Quat, Roots, Vec3};
 use quatlanes::skeleton::{
     BlendLayer, BlendingJob, ChannelKind, ClipBuf, ClipBuilder, CrowdFrameJob, CrowdFrameLayer,
-    CrowdLocalToModelJob, CrowdSamplingJob, Interpolation, LinearRotation, NO_PARENT,
-    PaletteMatrix, Skeleton, SkinningPaletteJob, Track, Wrap,
+    CrowdLocalToModelJob, CrowdSamplingJob, Interpolation, Interpolations, LinearRotation,
+    NO_PARENT, PaletteMatrix, Skeleton, SkinningPaletteJob, Track, Wrap,
 };
 use quatlanes::{AffineBuf, Backend, Error, Kernels, Mode, TrsBuf};
 use quatlanes_assets::gltf_skin::{self, Path};
@@ -84,8 +84,14 @@ fn random_affine(rng: &mut Rng) -> [f32; 12] {
     a
 }
 
-/// A LINEAR clip of `keys` random poses at increasing random times from `start`.
-fn random_clip(rng: &mut Rng, joints: usize, keys: usize, start: f32) -> ClipBuf {
+/// A clip of `keys` random poses at increasing random times from `start`, in `mode`.
+fn random_clip(
+    rng: &mut Rng,
+    joints: usize,
+    keys: usize,
+    start: f32,
+    mode: Interpolation,
+) -> ClipBuf {
     let mut t = start;
     let times: Vec<f32> = (0..keys)
         .map(|_| {
@@ -98,10 +104,10 @@ fn random_clip(rng: &mut Rng, joints: usize, keys: usize, start: f32) -> ClipBuf
         .map(|_| TrsBuf::from_rows(&(0..joints).map(|_| random_row(rng)).collect::<Vec<_>>()))
         .collect();
     let views: Vec<_> = poses.iter().map(|p| p.view()).collect();
-    ClipBuf::from_poses(&times, &views, Interpolation::Linear).unwrap()
+    ClipBuf::from_poses(&times, &views, mode).unwrap()
 }
 
-/// A random crowd: times around and past the clips' ranges (so clamping and looping both
+/// A random crowd (some clips STEP): times around and past the clips' ranges (so clamping and looping both
 /// matter), weights in [−0.3, 1.2] with some exactly 0 (so the rest pose fills in).
 fn random_case(seed: u64, joints: usize, characters: usize, layers: usize) -> Case {
     let mut rng = Rng(seed);
@@ -111,7 +117,13 @@ fn random_case(seed: u64, joints: usize, characters: usize, layers: usize) -> Ca
     let clips: Vec<ClipBuf> = (0..layers)
         .map(|l| {
             let keys = 1 + (rng.next_u64() % 6) as usize;
-            random_clip(&mut rng, joints, keys, l as f32 * 0.25)
+            // Mostly LINEAR (the fast path), some STEP (the general sampler).
+            let mode = if rng.next_u64().is_multiple_of(4) {
+                Interpolation::Step
+            } else {
+                Interpolation::Linear
+            };
+            random_clip(&mut rng, joints, keys, l as f32 * 0.25, mode)
         })
         .collect();
     let times = clips
@@ -309,6 +321,76 @@ fn a_palette_written_with_streaming_stores_matches_the_stages() {
     }
 }
 
+/// Values no animation should hold, for the hostile-input test.
+const HOSTILE: [f32; 9] =
+    [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -0.0, 0.0, 1e30, -1e30, 1e-40, f32::MAX];
+
+/// `c` with some key values, rest-pose entries and weights replaced by [`HOSTILE`] ones.
+fn hostile(c: Case, rng: &mut Rng) -> Case {
+    let mut pick = |x: f32| {
+        if rng.next_u64().is_multiple_of(7) {
+            HOSTILE[(rng.next_u64() % HOSTILE.len() as u64) as usize]
+        } else {
+            x
+        }
+    };
+    let joints = c.joints();
+    let clips = c
+        .clips
+        .iter()
+        .map(|clip| {
+            let v = clip.view();
+            let times = v.times().to_vec();
+            let poses: Vec<TrsBuf> = (0..times.len())
+                .map(|k| {
+                    let rows: Vec<[f32; 10]> = (0..joints)
+                        .map(|j| {
+                            let mut r = [0.0f32; 10];
+                            for kind in ChannelKind::ALL {
+                                let cn = kind.components();
+                                for i in 0..cn {
+                                    let x = v.channel(kind).values[(k * cn + i) * v.stride() + j];
+                                    r[kind.first_component() + i] = pick(x);
+                                }
+                            }
+                            r
+                        })
+                        .collect();
+                    TrsBuf::from_rows(&rows)
+                })
+                .collect();
+            let views: Vec<_> = poses.iter().map(|p| p.view()).collect();
+            let mode = match v.channel(ChannelKind::Rotation).interpolation {
+                Interpolations::All(m) => m,
+                Interpolations::PerJoint(_) => unreachable!("random_clip uses one mode"),
+            };
+            ClipBuf::from_poses(&times, &views, mode).unwrap()
+        })
+        .collect();
+    let rest = c.rest.iter().map(|r| r.map(&mut pick)).collect();
+    let weights = c.weights.iter().map(|w| w.iter().map(|x| pick(*x)).collect()).collect();
+    Case { clips, rest, weights, ..c }
+}
+
+/// Hostile keys, rest poses and weights (NaN, infinities, signed zeros, huge and subnormal
+/// values): the one-pass sampling and blend still give the stages' bits, NaN for NaN.
+#[test]
+fn hostile_inputs_match_the_stages() {
+    for (seed, joints, characters, layers) in [(31, 20, 37, 2), (32, 9, 18, 3), (33, 5, 9, 1)] {
+        let mut rng = Rng(seed + 100);
+        let c = hostile(random_case(seed, joints, characters, layers), &mut rng);
+        for k in every_backend_and_mode() {
+            for o in [
+                DEFAULT,
+                Opts { wrap: Wrap::Clamp, rotation: LinearRotation::Nlerp, threshold: 0.3 },
+                Opts { wrap: Wrap::Loop, rotation: LinearRotation::SlerpFast, threshold: 1.0 },
+            ] {
+                check_chunks_match_stages(&c, k, o, &format!("hostile seed {seed}, {o:?}"));
+            }
+        }
+    }
+}
+
 #[test]
 fn nan_and_negative_character_weights_count_as_zero() {
     let mut zeroed = random_case(8, 11, 37, 2);
@@ -402,6 +484,13 @@ fn sample_f64(clip: &ClipBuf, t: f32, wrap: Wrap, joint: usize) -> [f64; 10] {
     let (t0, t1) = (f64::from(times[i - 1]), f64::from(times[i]));
     let s = (t - t0) / (t1 - t0);
     let (a, b) = (key(i - 1), key(i));
+    // `random_clip`'s clips have every channel in one mode.
+    if matches!(
+        v.channel(ChannelKind::Rotation).interpolation,
+        Interpolations::All(Interpolation::Step)
+    ) {
+        return a;
+    }
     let mut r = [0.0; 10];
     for c in [0, 1, 2, 7, 8, 9] {
         r[c] = a[c] + (b[c] - a[c]) * s;
@@ -638,8 +727,8 @@ fn valid() -> Valid {
     let mut rng = Rng(5);
     Valid {
         parents: vec![NO_PARENT, 0, 1],
-        clip: random_clip(&mut rng, 3, 3, 0.0),
-        other: random_clip(&mut rng, 2, 2, 0.0),
+        clip: random_clip(&mut rng, 3, 3, 0.0, Interpolation::Linear),
+        other: random_clip(&mut rng, 2, 2, 0.0, Interpolation::Linear),
         times: vec![0.1, 0.2, 0.3, 0.4],
         weights: vec![1.0; 4],
         rest: TrsBuf::from_rows(&[[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0]; 3]),
@@ -846,13 +935,16 @@ fn rejects_short_scratch() {
 
 #[test]
 fn scratch_len_and_default_chunk() {
-    // Two layers, 64 joints, 64 characters: 42 components of 4096 floats, each padded by a
-    // cache line (16 KiB apart they would share their L1 sets), plus the slack.
-    assert_eq!(CrowdFrameJob::scratch_len(64, 2, 64), 42 * (4096 + 16) + 15);
-    // 60 × 5 = 300 floats: 19 lines, not a multiple of 16, so not padded.
-    assert_eq!(CrowdFrameJob::scratch_len(60, 2, 5), 42 * 304 + 15);
-    // One layer still needs room for the 12 model components.
-    assert_eq!(CrowdFrameJob::scratch_len(16, 1, 1), (12 + 20 + 1) * 16 + 15);
+    // 64 joints, 64 characters: 12 model components then 10 blend components of 4096 floats,
+    // each padded by a cache line (16 KiB apart they would share their L1 sets), plus the
+    // slack; the layers do not count.
+    assert_eq!(CrowdFrameJob::scratch_len(64, 2, 64), 22 * (4096 + 16) + 15);
+    assert_eq!(CrowdFrameJob::scratch_len(64, 16, 64), 22 * (4096 + 16) + 15);
+    // 60 × 5 = 300 floats: 19 lines, not a multiple of 16, so not padded; the staging (four
+    // 16 × 16 blocks per component, 64 lines, so padded) is larger than the models.
+    assert_eq!(CrowdFrameJob::scratch_len(60, 2, 5), 10 * 1040 + 10 * 304 + 15);
+    // One joint block of staging (16 lines, padded) against one line per model component.
+    assert_eq!(CrowdFrameJob::scratch_len(16, 1, 1), 10 * 272 + 10 * 16 + 15);
     assert_eq!(CrowdFrameJob::scratch_len(usize::MAX, 2, 2), usize::MAX);
     assert_eq!(CrowdFrameJob::default_chunk(64), 32);
     assert_eq!(CrowdFrameJob::default_chunk(60), 32);

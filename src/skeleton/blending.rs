@@ -154,8 +154,11 @@ pub(super) fn check_layers(
 pub(super) trait LayerSource {
     /// The layer's weight.
     fn weight(&self) -> f32;
-    /// Its per-joint weights, if any.
-    fn joint_weights(&self) -> Option<&[f32]>;
+    /// Whether it has per-joint weights (then the rest pose may fill in anywhere).
+    fn partial(&self) -> bool;
+    /// Its per-joint weights for joints `j..j + len`, if any (before the "not > 0 counts as
+    /// 0" rule).
+    fn joint_weight<S: Simd>(&self, s: S, j: usize, len: usize) -> Option<S::V>;
     /// Its rotations (`x y z w`) for joints `j..j + len`.
     fn rotation<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 4];
     /// Its translations then scales (`tx ty tz sx sy sz`) for joints `j..j + len`.
@@ -168,8 +171,12 @@ impl LayerSource for BlendLayer<'_> {
         self.weight
     }
     #[inline(always)]
-    fn joint_weights(&self) -> Option<&[f32]> {
-        self.joint_weights
+    fn partial(&self) -> bool {
+        self.joint_weights.is_some()
+    }
+    #[inline(always)]
+    fn joint_weight<S: Simd>(&self, s: S, j: usize, len: usize) -> Option<S::V> {
+        load_joint_weights(s, self.joint_weights, j, len)
     }
     #[inline(always)]
     fn rotation<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 4] {
@@ -195,6 +202,18 @@ pub(super) fn linear_rows<'a>(pose: &Trs<'a>) -> Rows<'a, 6> {
     Rows::new([tx, ty, tz, sx, sy, sz])
 }
 
+/// Joints `j..j + len` of per-joint weights, if there are any.
+#[inline(always)]
+pub(super) fn load_joint_weights<S: Simd>(
+    s: S,
+    weights: Option<&[f32]>,
+    j: usize,
+    len: usize,
+) -> Option<S::V> {
+    let x = weights?.get(j..j + len).unwrap_or_default();
+    Some(if len == S::LANES { s.load(x) } else { s.load_partial(x) })
+}
+
 /// Blends validated layers on `kernels`' backend and mode.
 pub(super) fn run<L: LayerSource>(
     kernels: Kernels,
@@ -211,7 +230,7 @@ pub(super) fn run<L: LayerSource>(
     let mut partial = false;
     for l in layers.iter().filter(|l| l.weight() != 0.0) {
         total = Some(total.map_or(l.weight(), |t| t + l.weight()));
-        partial |= l.joint_weights().is_some();
+        partial |= l.partial();
     }
     let rest_needed = partial || !total.is_some_and(|t| t >= threshold);
     kernels.run(Blend { layers, additive, rest, threshold, rest_needed, out: output.c });
@@ -230,11 +249,9 @@ struct Blend<'a, L> {
 #[inline(always)]
 fn layer_weight<S: Simd, L: LayerSource>(s: S, layer: &L, j: usize, len: usize) -> S::V {
     let w = s.splat(layer.weight());
-    match layer.joint_weights() {
+    match layer.joint_weight(s, j, len) {
         None => w,
-        Some(jw) => {
-            let x = jw.get(j..j + len).unwrap_or_default();
-            let x = if len == S::LANES { s.load(x) } else { s.load_partial(x) };
+        Some(x) => {
             let zero = s.splat(0.0);
             w * S::V::select(zero.lt(x), x, zero)
         }
@@ -296,12 +313,14 @@ impl<L: LayerSource> Kernel for Blend<'_, L> {
     }
 }
 
-/// What both loops of [`Blend`] need for a chunk.
-struct BlendChunk<'a, L> {
-    layers: &'a [L],
-    additive: &'a [BlendLayer<'a>],
-    threshold: f32,
-    rest_needed: bool,
+/// What both loops of [`Blend`] need for a chunk (and the crowd frame's per-character
+/// blend, which supplies its rows itself).
+pub(super) struct BlendChunk<'a, L> {
+    pub(super) layers: &'a [L],
+    pub(super) additive: &'a [BlendLayer<'a>],
+    pub(super) threshold: f32,
+    /// Whether the rest pose takes part (see [`run`]): a decision for the whole job.
+    pub(super) rest_needed: bool,
 }
 
 impl<L: LayerSource> BlendChunk<'_, L> {
@@ -309,7 +328,7 @@ impl<L: LayerSource> BlendChunk<'_, L> {
     /// the hemisphere of the sum so far, the rest pose's share below the threshold,
     /// normalised; then the additive layers.
     #[inline(always)]
-    fn rotation<S: Simd, P: Precision>(
+    pub(super) fn rotation<S: Simd, P: Precision>(
         &self,
         s: S,
         rest: &Rows<'_, 4>,
@@ -367,7 +386,7 @@ impl<L: LayerSource> BlendChunk<'_, L> {
     /// layers' weighted sum with the rest pose's share; then the additive layers (translations
     /// added, scales multiplied by `1 − w + w·s`).
     #[inline(always)]
-    fn linear<S: Simd, P: Precision>(
+    pub(super) fn linear<S: Simd, P: Precision>(
         &self,
         s: S,
         rest: &Rows<'_, 6>,

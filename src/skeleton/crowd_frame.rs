@@ -7,15 +7,13 @@
 //! out to memory and comes back for the next stage; per chunk of a few dozen characters they
 //! are written and read again while still in cache, and only the palette leaves it.
 
+use super::crowd_poses::{CrowdPoses, MAX_LAYERS, staging_stride};
 use super::palette::Records;
-use super::{
-    BlendLayer, BlendingJob, Clip, CrowdLocalToModelJob, CrowdSamplingJob, LinearRotation,
-    PaletteMatrix, Skeleton, Wrap,
-};
+use super::{Clip, CrowdLocalToModelJob, LinearRotation, PaletteMatrix, Skeleton, Wrap};
 use crate::dispatch::Kernel;
 use crate::kernels::algebra::affine_mul;
 use crate::lanes::{Precision, Rows, Simd};
-use crate::soa::{Affines, AffinesMut, Trs, TrsMut, components, components_mut, expect_len};
+use crate::soa::{Affines, AffinesMut, Trs, components, components_mut, expect_len};
 use crate::{Error, Kernels};
 
 /// One animation layer of a [`CrowdFrameJob`]: a clip every character plays, each at its own
@@ -26,7 +24,8 @@ pub struct CrowdFrameLayer<'a> {
     pub clip: Clip<'a>,
     /// One time per character, in the clip's time units.
     pub times: &'a [f32],
-    /// One blend weight per character. As for [`BlendLayer::joint_weights`], a value that is
+    /// One blend weight per character. As for
+    /// [`BlendLayer::joint_weights`](super::BlendLayer::joint_weights), a value that is
     /// not > 0 (negative, zero, NaN) counts as 0; the weights need not sum to 1.
     pub weights: &'a [f32],
 }
@@ -39,12 +38,14 @@ pub struct CrowdFrameLayer<'a> {
 /// # What it computes
 /// Exactly (bit for bit, in either mode, on every backend) what these stages give when run
 /// over the whole crowd with the same [`Kernels`]:
-/// 1. for each layer, [`CrowdSamplingJob`] of its clip at its `times`, with this job's
-///    [`wrap`](Self::wrap) and [`rotation`](Self::rotation), into a joint-major crowd pose;
-/// 2. [`BlendingJob`] of those poses (layer order), each as a [`BlendLayer`] of weight 1 whose
-///    joint weights are its per-character weights repeated for every joint (element
-///    `j · characters + c` is `weights[c]`), over the rest pose repeated for every
-///    character, with this job's [`threshold`](Self::threshold) and no additive layer;
+/// 1. for each layer, [`CrowdSamplingJob`](super::CrowdSamplingJob) of its clip at its
+///    `times`, with this job's [`wrap`](Self::wrap) and [`rotation`](Self::rotation), into a
+///    joint-major crowd pose;
+/// 2. [`BlendingJob`](super::BlendingJob) of those poses (layer order), each as a
+///    [`BlendLayer`](super::BlendLayer) of weight 1 whose joint weights are its per-character
+///    weights repeated for every joint (element `j · characters + c` is `weights[c]`), over
+///    the rest pose repeated for every character, with this job's
+///    [`threshold`](Self::threshold) and no additive layer;
 /// 3. [`CrowdLocalToModelJob`] of the blend;
 /// 4. [`SkinningPaletteJob`](super::SkinningPaletteJob) of the models with each joint's
 ///    inverse bind matrix repeated for every character —
@@ -60,16 +61,25 @@ pub struct CrowdFrameLayer<'a> {
 /// cache line in, as a palette headed for the GPU or for skinning another frame wants, and
 /// is not left in the cache.
 ///
+/// # How it runs
+/// Stages 1 and 2 go one character at a time, SIMD over its joints: each clip sampled and
+/// blended in registers (a character's weights are single numbers, its rest pose the
+/// skeleton's), a group of `LANES` characters staged and transposed once into the
+/// joint-major blend. Stages 3 and 4 go lanes across characters, as
+/// [`CrowdLocalToModelJob`] does.
+///
 /// # Scratch
 /// [`scratch`](Self::scratch) holds one chunk's intermediates: it needs at least
-/// [`scratch_len`](Self::scratch_len)`(joints, layers, chunk)` floats, `(max(10·L, 12) + 20 +
-/// L)` components of `joints · chunk` floats each for `L` layers (`L = 2`, 64 joints, 32
-/// characters: 344 KiB), each rounded up to whole cache lines plus one more where that is a
-/// multiple of 1 KiB (components a multiple of 4 KiB apart would share their L1 sets, and
-/// each stage reads or writes 20 to 30 of them at once), plus alignment slack. Its contents
-/// on entry do not matter and are unspecified afterwards.
-/// [`default_chunk`](Self::default_chunk) picks a chunk of about 2 048 joints (for two
-/// layers, about 350 KiB of intermediates: within L2 on current x86 and ARM cores).
+/// [`scratch_len`](Self::scratch_len)`(joints, layers, chunk)` floats: the larger of 12
+/// components of `joints · chunk` floats (the models) and 10 components of `256 · ⌈joints /
+/// 16⌉` floats (a group's staged samples), then 10 components of `joints · chunk` floats (the
+/// blend) — 64 joints, 32 characters: 177 KiB, whatever the number of layers. Each component
+/// is rounded up to whole cache lines plus one more where that is a multiple of 1 KiB
+/// (components a multiple of 4 KiB apart would share their L1 sets, and each stage reads or
+/// writes 20 to 30 of them at once), plus alignment slack. Its contents on entry do not
+/// matter and are unspecified afterwards. [`default_chunk`](Self::default_chunk) picks a
+/// chunk of about 2 048 joints (about 180 KiB of intermediates: within L2 on current x86 and
+/// ARM cores).
 ///
 /// # Errors (from [`validate`](Self::validate), checked in this order, before anything is
 /// written)
@@ -100,7 +110,7 @@ pub struct CrowdFrameJob<'a> {
     /// The LINEAR rotation formula, for every layer.
     pub rotation: LinearRotation,
     /// The rest pose, one element per joint: where the layers' weight falls below
-    /// `threshold` it fills in (see [`BlendingJob`]).
+    /// `threshold` it fills in (see [`BlendingJob`](super::BlendingJob)).
     pub rest_pose: Trs<'a>,
     /// The blending threshold (ozz's default: 0.1).
     pub threshold: f32,
@@ -116,10 +126,11 @@ pub struct CrowdFrameJob<'a> {
     pub scratch: &'a mut [f32],
 }
 
-/// Components of the first scratch region: the sampled poses, then the models.
-const fn region_a(layers: usize) -> usize {
-    let sampled = layers.saturating_mul(10);
-    if sampled > 12 { sampled } else { 12 }
+/// Floats of the first scratch region: the staged samples, then the models (12 components).
+const fn region_a(joints: usize, component_stride: usize) -> usize {
+    let models = component_stride.saturating_mul(12);
+    let staging = staging_stride(joints).saturating_mul(10);
+    if staging > models { staging } else { models }
 }
 
 /// Floats from one scratch component's start to the next (see the type's docs).
@@ -129,7 +140,7 @@ const fn component_stride(joints: usize, chunk: usize) -> usize {
 
 impl<'a> CrowdFrameJob<'a> {
     /// The most layers a job blends.
-    pub const MAX_LAYERS: usize = 16;
+    pub const MAX_LAYERS: usize = MAX_LAYERS;
 
     /// A job with the defaults: clamped slerping sampling, threshold 0.1,
     /// [`default_chunk`](Self::default_chunk), no `models` output.
@@ -172,11 +183,13 @@ impl<'a> CrowdFrameJob<'a> {
         if c < 16 { 16 } else { c }
     }
 
-    /// The scratch floats a job of `layers` layers over `joints` joints needs with chunks of
-    /// `chunk` characters (saturating at `usize::MAX` on overflow, a length no buffer has).
-    pub const fn scratch_len(joints: usize, layers: usize, chunk: usize) -> usize {
-        let components = region_a(layers).saturating_add(20).saturating_add(layers);
-        component_stride(joints, chunk).saturating_mul(components).saturating_add(15)
+    /// The scratch floats a job over `joints` joints needs with chunks of `chunk` characters
+    /// (saturating at `usize::MAX` on overflow, a length no buffer has). The number of
+    /// layers no longer changes it (an earlier layout staged every layer's samples); the
+    /// argument stays so that callers need not change.
+    pub const fn scratch_len(joints: usize, _layers: usize, chunk: usize) -> usize {
+        let cs = component_stride(joints, chunk);
+        region_a(joints, cs).saturating_add(cs.saturating_mul(10)).saturating_add(15)
     }
 
     /// Checks every failure condition listed on the type.
@@ -257,69 +270,28 @@ impl<'a> CrowdFrameJob<'a> {
         if chunk == 0 || joints == 0 {
             return Ok(());
         }
-        let nl = layers.len();
         let cs = component_stride(joints, chunk);
         // Start on a 64-byte boundary (the slack in `scratch_len` allows for it).
         let skip = (scratch.as_ptr() as usize / 4).wrapping_neg() % 16;
         let scratch = scratch.get_mut(skip..).unwrap_or_default();
-        let (a, rest) = scratch.split_at_mut((region_a(nl) * cs).min(scratch.len()));
-        let (b, rest) = rest.split_at_mut((10 * cs).min(rest.len()));
-        let (r, w) = rest.split_at_mut((10 * cs).min(rest.len()));
-        let mut rest_width = 0;
+        let (a, b) = scratch.split_at_mut(region_a(joints, cs).min(scratch.len()));
         let mut c0 = 0;
         while c0 < characters {
             let width = chunk.min(characters - c0);
             let e = joints * width;
-            let chars = c0..c0 + width;
-            // 1. Sampling, one joint-major pose per layer.
-            for (l, region) in layers.iter().zip(a.chunks_mut(10 * cs)) {
-                let mut job = CrowdSamplingJob::new(
-                    l.clip,
-                    l.times.get(chars.clone()).unwrap_or_default(),
-                    TrsMut { c: components_mut(region, cs, e) },
-                );
-                job.wrap = wrap;
-                job.rotation = rotation;
-                job.run_with(kernels)?;
-            }
-            // The per-element blend weights, and the rest pose for this chunk width.
-            for (l, weights) in layers.iter().zip(w.chunks_mut(cs)) {
-                let src = l.weights.get(chars.clone()).unwrap_or_default();
-                for row in weights.get_mut(..e).unwrap_or_default().chunks_exact_mut(width) {
-                    // A zip, not copy_from_slice: no length assertion to reach.
-                    for (d, s) in row.iter_mut().zip(src) {
-                        *d = *s;
-                    }
-                }
-            }
-            if rest_width != width {
-                for (dst, src) in r.chunks_mut(cs).zip(rest_pose.c) {
-                    let rows = dst.get_mut(..e).unwrap_or_default().chunks_exact_mut(width);
-                    for (row, x) in rows.zip(src) {
-                        row.fill(*x);
-                    }
-                }
-                rest_width = width;
-            }
-            // 2. Blending.
-            let empty = Trs { c: [&[]; 10] };
-            let mut blend = [BlendLayer::new(empty, 1.0); Self::MAX_LAYERS];
-            for ((bl, region), weights) in blend.iter_mut().zip(a.chunks(10 * cs)).zip(w.chunks(cs))
-            {
-                *bl = BlendLayer {
-                    pose: Trs { c: components(region, cs, e) },
-                    weight: 1.0,
-                    joint_weights: Some(weights.get(..e).unwrap_or_default()),
-                };
-            }
-            let mut job = BlendingJob::new(
-                blend.get(..nl).unwrap_or_default(),
-                &[],
-                Trs { c: components(r, cs, e) },
-                TrsMut { c: components_mut(b, cs, e) },
-            );
-            job.threshold = threshold;
-            job.run_with(kernels)?;
+            // 1 and 2. Sampling and blending, one character at a time, staged in the models'
+            // space and transposed into the blended pose.
+            kernels.run(CrowdPoses {
+                layers,
+                first: c0,
+                width,
+                wrap,
+                rotation,
+                rest: rest_pose,
+                threshold,
+                staging: &mut *a,
+                out: components_mut(b, cs, e),
+            });
             // 3. Local-to-model, into the sampled poses' space.
             CrowdLocalToModelJob {
                 skeleton,

@@ -11,6 +11,7 @@
 mod blending;
 pub mod clip;
 mod crowd_frame;
+mod crowd_poses;
 mod hierarchy;
 mod ik_aim;
 mod ik_two_bone;

@@ -230,8 +230,12 @@ impl LayerSource for General<'_, '_> {
         self.sampled.layer.weight
     }
     #[inline(always)]
-    fn joint_weights(&self) -> Option<&[f32]> {
-        self.sampled.layer.joint_weights
+    fn partial(&self) -> bool {
+        self.sampled.layer.joint_weights.is_some()
+    }
+    #[inline(always)]
+    fn joint_weight<S: Simd>(&self, s: S, j: usize, len: usize) -> Option<S::V> {
+        blending::load_joint_weights(s, self.sampled.layer.joint_weights, j, len)
     }
     #[inline(always)]
     fn rotation<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 4] {
@@ -270,8 +274,12 @@ impl<R: Interpolation> LayerSource for LinearLayer<'_, '_, R> {
         self.layer.weight
     }
     #[inline(always)]
-    fn joint_weights(&self) -> Option<&[f32]> {
-        self.layer.joint_weights
+    fn partial(&self) -> bool {
+        self.layer.joint_weights.is_some()
+    }
+    #[inline(always)]
+    fn joint_weight<S: Simd>(&self, s: S, j: usize, len: usize) -> Option<S::V> {
+        blending::load_joint_weights(s, self.layer.joint_weights, j, len)
     }
     #[inline(always)]
     fn rotation<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 4] {

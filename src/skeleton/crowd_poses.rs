@@ -1,0 +1,214 @@
+//! The first two stages of a [`CrowdFrameJob`](super::CrowdFrameJob) for one chunk of
+//! characters: each character's clips sampled and blended in registers, SIMD over its
+//! joints, then transposed once into the joint-major pose that local-to-model takes.
+//!
+//! Sampling each clip straight into joint-major poses and blending those (what the stages
+//! compute) transposes every clip's samples and writes and reads every intermediate pose,
+//! with per-element weight rows and a rest pose broadcast to every character; here a
+//! character's weights are single values, the rest pose is read as it is, and only the blend
+//! is transposed.
+
+use core::marker::PhantomData;
+
+use super::blending::{self, BlendChunk, LayerSource};
+use super::clip::{ChannelKind, Clip};
+use super::crowd_frame::CrowdFrameLayer;
+use super::sampling::{
+    LinearRotation, LinearRows, Segment, Wrap, linear_lerp, linear_rotation, linear_rows,
+    sample_rotation, sample_vec3,
+};
+use crate::dispatch::Kernel;
+use crate::kernels::interpolate::{Interpolation, Nlerp, SlerpFast, SlerpUnit};
+use crate::lanes::{MAX_LANES, Precision, Rows, RowsMut, Simd};
+use crate::soa::{Trs, components, components_mut, row_stride};
+
+/// The most layers a crowd frame blends.
+pub(super) const MAX_LAYERS: usize = 16;
+
+/// Floats from one staging component to the next for `joints` joints: one `LANES × LANES`
+/// block per chunk of joints (row `ch` holding character `ch` of the group), enough for
+/// every backend.
+pub(super) const fn staging_stride(joints: usize) -> usize {
+    row_stride(joints.div_ceil(MAX_LANES).saturating_mul(MAX_LANES * MAX_LANES))
+}
+
+/// Sampling and blending for characters `first..first + width`: `out[k][j · width + c]` is
+/// component `k` of joint `j` of character `first + c`, as
+/// [`CrowdSamplingJob`](super::CrowdSamplingJob) then [`BlendingJob`](super::BlendingJob)
+/// give it (see [`CrowdFrameJob`](super::CrowdFrameJob)). `staging` holds ten components of
+/// [`staging_stride`] floats.
+pub(super) struct CrowdPoses<'a> {
+    pub(super) layers: &'a [CrowdFrameLayer<'a>],
+    pub(super) first: usize,
+    pub(super) width: usize,
+    pub(super) wrap: Wrap,
+    pub(super) rotation: LinearRotation,
+    pub(super) rest: Trs<'a>,
+    pub(super) threshold: f32,
+    pub(super) staging: &'a mut [f32],
+    pub(super) out: [&'a mut [f32]; 10],
+}
+
+/// Floats in the transposed tile: 10 components × 16 joints × 16 characters at most.
+const TILE: usize = 10 * MAX_LANES * MAX_LANES;
+
+impl Kernel for CrowdPoses<'_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<S: Simd, P: Precision>(self, s: S) {
+        match self.rotation {
+            LinearRotation::Slerp => self.run_with::<S, P, SlerpUnit>(s),
+            LinearRotation::SlerpFast => self.run_with::<S, P, SlerpFast>(s),
+            LinearRotation::Nlerp => self.run_with::<S, P, Nlerp>(s),
+        }
+    }
+}
+
+impl CrowdPoses<'_> {
+    /// The job, `R` the formula of LINEAR rotations (`self.rotation`'s).
+    #[inline(always)]
+    fn run_with<S: Simd, P: Precision, R: Interpolation>(self, s: S) {
+        let CrowdPoses { layers, first, width, wrap, rotation, rest, threshold, staging, out } =
+            self;
+        let lanes = S::LANES;
+        let joints = rest.len();
+        let Some(filler) = layers.first() else {
+            // No layer: the rest pose for every character, as the blend gives it.
+            for (o, r) in out.into_iter().zip(rest.c) {
+                for (row, x) in o.chunks_exact_mut(width.max(1)).zip(r) {
+                    row.fill(*x);
+                }
+            }
+            return;
+        };
+        let block = lanes * lanes;
+        let stride = staging_stride(joints);
+        let mut stage: [&mut [f32]; 10] = components_mut(staging, stride, stride);
+        let (rest_rotation, rest_linear) =
+            (blending::rotation_rows(&rest), blending::linear_rows(&rest));
+        let mut out = RowsMut::new(out);
+        let mut columns = [0.0f32; TILE];
+        let mut sources = [CrowdLayer::<'_, '_, R>::new(filler, first, wrap, rotation); MAX_LAYERS];
+        let mut g = 0;
+        while g < width {
+            let nc = if width - g < lanes { width - g } else { lanes };
+            for ch in 0..nc {
+                let c = first + g + ch;
+                for (source, l) in sources.iter_mut().zip(layers) {
+                    *source = CrowdLayer::new(l, c, wrap, rotation);
+                }
+                // Every layer has per-character weights, so the rest pose takes part.
+                let blend = BlendChunk {
+                    layers: sources.get(..layers.len()).unwrap_or_default(),
+                    additive: &[],
+                    threshold,
+                    rest_needed: true,
+                };
+                // Row `ch` of joint chunk `j`'s block: floats `(j + ch) · LANES` on.
+                let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = &mut stage;
+                let mut rows = RowsMut::new([&mut **rx, &mut **ry, &mut **rz, &mut **rw]);
+                let mut j = 0;
+                while j < joints {
+                    let len = if joints - j < lanes { joints - j } else { lanes };
+                    let q = blend.rotation::<S, P>(s, &rest_rotation, j, len);
+                    rows.store(s, (j + ch) * lanes, len, q);
+                    j += len;
+                }
+                let mut rows = RowsMut::new([
+                    &mut **tx, &mut **ty, &mut **tz, &mut **sx, &mut **sy, &mut **sz,
+                ]);
+                let mut j = 0;
+                while j < joints {
+                    let len = if joints - j < lanes { joints - j } else { lanes };
+                    let p = blend.linear::<S, P>(s, &rest_linear, j, len);
+                    rows.store(s, (j + ch) * lanes, len, p);
+                    j += len;
+                }
+            }
+            // The group's blocks transposed: one row per joint, its characters side by side.
+            // Rows `ch ≥ nc` of a block (and columns past the last joint) hold stale values:
+            // they land in lanes that are not stored.
+            let mut j0 = 0;
+            while j0 < joints {
+                let nj = if joints - j0 < lanes { joints - j0 } else { lanes };
+                for (rows, cols) in stage.iter().zip(columns.chunks_exact_mut(block)) {
+                    s.transpose_block(rows.get(j0 * lanes..).unwrap_or_default(), cols);
+                }
+                let cols = Rows::new(components(&columns, block, block));
+                for jj in 0..nj {
+                    out.store(s, (j0 + jj) * width + g, nc, cols.load(s, jj * lanes, lanes));
+                }
+                j0 += nj;
+            }
+            g += nc;
+        }
+    }
+}
+
+/// One layer of one character: its clip's key search at the character's time and its weight.
+struct CrowdLayer<'l, 'a, R> {
+    clip: &'l Clip<'a>,
+    segment: Segment,
+    /// The key rows when every channel is LINEAR.
+    rows: Option<LinearRows<'a>>,
+    /// The character's weight for the layer (its element weight in the stage-by-stage form).
+    weight: f32,
+    rotation: LinearRotation,
+    formula: PhantomData<R>,
+}
+
+impl<R> Clone for CrowdLayer<'_, '_, R> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<R> Copy for CrowdLayer<'_, '_, R> {}
+
+impl<'l, 'a, R> CrowdLayer<'l, 'a, R> {
+    #[inline(always)]
+    fn new(layer: &'l CrowdFrameLayer<'a>, c: usize, wrap: Wrap, rotation: LinearRotation) -> Self {
+        let time = layer.times.get(c).copied().unwrap_or(0.0);
+        let segment = Segment::locate(layer.clip.times(), time, wrap);
+        let rows = linear_rows(&layer.clip, &segment);
+        let weight = layer.weights.get(c).copied().unwrap_or(0.0);
+        CrowdLayer { clip: &layer.clip, segment, rows, weight, rotation, formula: PhantomData }
+    }
+}
+
+impl<R: Interpolation> LayerSource for CrowdLayer<'_, '_, R> {
+    /// 1, as the stage-by-stage blend's layers have it: the weight is per element there.
+    #[inline(always)]
+    fn weight(&self) -> f32 {
+        1.0
+    }
+    #[inline(always)]
+    fn partial(&self) -> bool {
+        true
+    }
+    #[inline(always)]
+    fn joint_weight<S: Simd>(&self, s: S, _j: usize, _len: usize) -> Option<S::V> {
+        Some(s.splat(self.weight))
+    }
+    #[inline(always)]
+    fn rotation<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 4] {
+        match &self.rows {
+            Some(rows) => {
+                linear_rotation::<S, P, R>(s, &rows.rotation, self.segment.fraction(), j, len)
+            }
+            None => sample_rotation::<S, P>(s, self.clip, &self.segment, self.rotation, j, len),
+        }
+    }
+    #[inline(always)]
+    fn linear<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 6] {
+        match &self.rows {
+            Some(rows) => linear_lerp::<S, P>(s, &rows.linear, self.segment.fraction(), j, len),
+            None => {
+                let (clip, seg) = (self.clip, &self.segment);
+                let [tx, ty, tz] =
+                    sample_vec3::<S, P>(s, clip, ChannelKind::Translation, seg, j, len);
+                let [sx, sy, sz] = sample_vec3::<S, P>(s, clip, ChannelKind::Scale, seg, j, len);
+                [tx, ty, tz, sx, sy, sz]
+            }
+        }
+    }
+}
