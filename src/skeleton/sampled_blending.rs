@@ -125,10 +125,14 @@ impl<'a> SampledBlendingJob<'a> {
         let SampledBlendingJob { layers, wrap, rotation, additive, rest_pose, threshold, output } =
             self;
         let frame = Frame { additive, rest: rest_pose, threshold, output };
-        // Each layer's key search, once for the job. Only small values are copied from here
-        // on: arrays of rows by value were a fifth of a 64-joint job, in `memmove`.
-        let sampled: [Option<Sampled<'_, '_>>; MAX_CLIP_LAYERS] =
-            core::array::from_fn(|i| layers.get(i).map(|l| Sampled::new(l, wrap)));
+        // Each layer's key search, once for the job, built in place: only small values are
+        // copied from here on. (Arrays of rows by value were a fifth of a 64-joint job in
+        // `memmove`, and so was this array built by `array::from_fn`: two 392-byte copies
+        // per slot, used or not.)
+        let mut sampled = [const { None::<Sampled<'_, '_>> }; MAX_CLIP_LAYERS];
+        for (slot, l) in sampled.iter_mut().zip(layers) {
+            *slot = Some(Sampled::new(l, wrap));
+        }
         let Some(first) = sampled.first().and_then(Option::as_ref) else {
             let none: &[BlendLayer<'_>] = &[];
             frame.blend(kernels, none);
