@@ -116,24 +116,70 @@ pub(crate) fn crowd_local_to_model<S: Simd, P: Precision>(
                 *t = if w == lanes { s.load(x) } else { s.load_partial(x) };
             }
             let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = t;
-            let mut m = trs_to_affine([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz]);
-            if let Some(pb) = parent {
-                let mut a = [z; 12];
-                for (a, q) in a.iter_mut().zip(mp) {
-                    // SAFETY: the parent's block `pb..pb + characters` lies before this
-                    // joint's (`p < j`) and inside every slice; nothing writes it meanwhile.
-                    let x = unsafe { core::slice::from_raw_parts(q.add(pb + i), w) };
-                    *a = if w == lanes { s.load(x) } else { s.load_partial(x) };
+            let m = trs_to_affine([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz]);
+            match parent {
+                // `affine_mul(parent, m)` a row at a time: each row's four parent entries are
+                // loaded where they are used and its four results stored at once, so the
+                // parent's twelve vectors and the product's are never live together (with
+                // them, the loop spent more time on spills than on arithmetic).
+                Some(pb) => {
+                    for r in 0..3 {
+                        let [q0, q1, q2, qt] = [mp[r], mp[3 + r], mp[6 + r], mp[9 + r]];
+                        // SAFETY: the parent's block `pb..pb + characters` lies before this
+                        // joint's (`p < j`) and inside every slice; nothing writes it
+                        // meanwhile.
+                        let [a0, a1, a2, at] = unsafe {
+                            [
+                                load_at(s, q0.add(pb + i), w, lanes),
+                                load_at(s, q1.add(pb + i), w, lanes),
+                                load_at(s, q2.add(pb + i), w, lanes),
+                                load_at(s, qt.add(pb + i), w, lanes),
+                            ]
+                        };
+                        let row = [
+                            P::mul_add(a2, m[2], P::mul_add(a1, m[1], a0 * m[0])),
+                            P::mul_add(a2, m[5], P::mul_add(a1, m[4], a0 * m[3])),
+                            P::mul_add(a2, m[8], P::mul_add(a1, m[7], a0 * m[6])),
+                            P::mul_add(a2, m[11], P::mul_add(a1, m[10], a0 * m[9])) + at,
+                        ];
+                        for (v, q) in row.into_iter().zip([q0, q1, q2, qt]) {
+                            // SAFETY: as for the locals; this joint's block is written
+                            // through one slice at a time, disjoint from the parent's.
+                            unsafe { store_at(s, v, q.add(base + i), w, lanes) };
+                        }
+                    }
                 }
-                m = affine_mul::<S::V, P>(a, m);
-            }
-            for (v, q) in m.into_iter().zip(mp) {
-                // SAFETY: as for the locals; this joint's block is written through one slice
-                // at a time, disjoint from the parent's.
-                let x = unsafe { core::slice::from_raw_parts_mut(q.add(base + i), w) };
-                if w == lanes { s.store(v, x) } else { s.store_partial(v, x) }
+                None => {
+                    for (v, q) in m.into_iter().zip(mp) {
+                        // SAFETY: as for the locals; this joint's block is written through
+                        // one slice at a time.
+                        unsafe { store_at(s, v, q.add(base + i), w, lanes) };
+                    }
+                }
             }
             i += w;
         }
     }
+}
+
+/// `w ≤ LANES` floats at `p`: a whole vector, or a zero-padded partial one.
+///
+/// # Safety
+/// `p` is valid for reads of `w` floats.
+#[inline(always)]
+unsafe fn load_at<S: Simd>(s: S, p: *const f32, w: usize, lanes: usize) -> S::V {
+    // SAFETY: the caller's.
+    let x = unsafe { core::slice::from_raw_parts(p, w) };
+    if w == lanes { s.load(x) } else { s.load_partial(x) }
+}
+
+/// Stores the first `w ≤ LANES` lanes of `v` at `p`.
+///
+/// # Safety
+/// `p` is valid for writes of `w` floats that nothing else accesses meanwhile.
+#[inline(always)]
+unsafe fn store_at<S: Simd>(s: S, v: S::V, p: *mut f32, w: usize, lanes: usize) {
+    // SAFETY: the caller's.
+    let x = unsafe { core::slice::from_raw_parts_mut(p, w) };
+    if w == lanes { s.store(v, x) } else { s.store_partial(v, x) }
 }
