@@ -14,7 +14,7 @@ use super::blending::{self, BlendChunk, LayerSource};
 use super::clip::{ChannelKind, Clip};
 use super::crowd_frame::CrowdFrameLayer;
 use super::sampling::{
-    LinearRotation, LinearRows, Segment, Wrap, linear_lerp, linear_rotation, linear_rows,
+    LinearRotation, LinearRows, Segment, TILE, Wrap, linear_lerp, linear_rotation, linear_rows,
     sample_rotation, sample_vec3,
 };
 use crate::dispatch::Kernel;
@@ -48,9 +48,6 @@ pub(super) struct CrowdPoses<'a> {
     pub(super) staging: &'a mut [f32],
     pub(super) out: [&'a mut [f32]; 10],
 }
-
-/// Floats in the transposed tile: 10 components × 16 joints × 16 characters at most.
-const TILE: usize = 10 * MAX_LANES * MAX_LANES;
 
 impl Kernel for CrowdPoses<'_> {
     type Output = ();

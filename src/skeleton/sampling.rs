@@ -335,8 +335,9 @@ struct Crowd<'a> {
     out: [&'a mut [f32]; 10],
 }
 
-/// Floats in the crowd job's tile: 10 components × 16 joints × 16 characters at most.
-const TILE: usize = 10 * MAX_LANES * MAX_LANES;
+/// Floats in a crowd tile (this job's, and the crowd frame's transposed blend): 10
+/// components × 16 joints × 16 characters at most.
+pub(super) const TILE: usize = 10 * MAX_LANES * MAX_LANES;
 
 impl Kernel for Crowd<'_> {
     type Output = ();
