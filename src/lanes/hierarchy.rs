@@ -112,8 +112,7 @@ pub(crate) fn crowd_local_to_model<S: Simd, P: Precision>(
             let mut t = [z; 10];
             for (t, l) in t.iter_mut().zip(lp) {
                 // SAFETY: `base + i + w ≤ joints · characters ≤` every slice's length.
-                let x = unsafe { core::slice::from_raw_parts(l.add(base + i), w) };
-                *t = if w == lanes { s.load(x) } else { s.load_partial(x) };
+                *t = unsafe { load_at(s, l.add(base + i), w, lanes) };
             }
             let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = t;
             let m = trs_to_affine([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz]);

@@ -15,12 +15,12 @@ use super::clip::{ChannelKind, Clip};
 use super::crowd_frame::CrowdFrameLayer;
 use super::sampling::{
     LinearRotation, LinearRows, Segment, TILE, Wrap, linear_lerp, linear_rotation, linear_rows,
-    sample_rotation, sample_vec3,
+    sample_rotation, sample_vec3, store_transposed,
 };
 use crate::dispatch::Kernel;
 use crate::kernels::interpolate::{Interpolation, Nlerp, SlerpFast, SlerpUnit};
-use crate::lanes::{MAX_LANES, Precision, Rows, RowsMut, Simd};
-use crate::soa::{Trs, components, components_mut, row_stride};
+use crate::lanes::{MAX_LANES, Precision, RowsMut, Simd};
+use crate::soa::{Trs, components_mut, row_stride};
 
 /// The most layers a crowd frame blends.
 pub(super) const MAX_LAYERS: usize = 16;
@@ -78,7 +78,6 @@ impl CrowdPoses<'_> {
             }
             return;
         };
-        let block = lanes * lanes;
         let stride = staging_stride(joints);
         let mut stage: [&mut [f32]; 10] = components_mut(staging, stride, stride);
         let (rest_rotation, rest_linear) =
@@ -128,13 +127,11 @@ impl CrowdPoses<'_> {
             let mut j0 = 0;
             while j0 < joints {
                 let nj = if joints - j0 < lanes { joints - j0 } else { lanes };
-                for (rows, cols) in stage.iter().zip(columns.chunks_exact_mut(block)) {
-                    s.transpose_block(rows.get(j0 * lanes..).unwrap_or_default(), cols);
+                let mut blocks: [&[f32]; 10] = [&[]; 10];
+                for (b, rows) in blocks.iter_mut().zip(&stage) {
+                    *b = rows.get(j0 * lanes..).unwrap_or_default();
                 }
-                let cols = Rows::new(components(&columns, block, block));
-                for jj in 0..nj {
-                    out.store(s, (j0 + jj) * width + g, nc, cols.load(s, jj * lanes, lanes));
-                }
+                store_transposed(s, blocks, &mut columns, &mut out, j0 * width + g, width, nj, nc);
                 j0 += nj;
             }
             g += nc;

@@ -394,18 +394,40 @@ impl Crowd<'_> {
                 }
                 // Rows `ch ≥ nc` of a block hold an earlier chunk's characters (or zeros):
                 // they land in lanes that are not stored.
-                let pairs = tile.chunks_exact(block).zip(columns.chunks_exact_mut(block));
-                for (rows, cols) in pairs.take(10) {
-                    s.transpose_block(rows, cols);
-                }
-                let cols = Rows::new(components(&columns, block, block));
-                for jj in 0..nj {
-                    out.store(s, (j0 + jj) * chars + c0, nc, cols.load(s, jj * lanes, lanes));
-                }
+                let blocks = components(&tile, block, block);
+                store_transposed(s, blocks, &mut columns, &mut out, j0 * chars + c0, chars, nj, nc);
                 j0 += nj;
             }
             c0 += nc;
         }
+    }
+}
+
+/// The crowd jobs' tile turned joint-major: each of the ten `LANES × LANES` blocks (from the
+/// start of `blocks[k]`; row `ch` a character, column a joint) transposed into `columns`,
+/// then joint `jj < nj`'s first `nc` characters stored at `at + jj · stride` of `out`.
+/// Block rows past `nc` and columns past `nj` may hold anything: they land in lanes that are
+/// not stored.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(super) fn store_transposed<S: Simd>(
+    s: S,
+    blocks: [&[f32]; 10],
+    columns: &mut [f32; TILE],
+    out: &mut RowsMut<'_, 10>,
+    at: usize,
+    stride: usize,
+    nj: usize,
+    nc: usize,
+) {
+    let lanes = S::LANES;
+    let block = lanes * lanes;
+    for (rows, cols) in blocks.iter().zip(columns.chunks_exact_mut(block)) {
+        s.transpose_block(rows, cols);
+    }
+    let cols = Rows::new(components(columns, block, block));
+    for jj in 0..nj {
+        out.store(s, at + jj * stride, nc, cols.load(s, jj * lanes, lanes));
     }
 }
 
