@@ -23,7 +23,16 @@ use crate::{Error, Kernels};
 
 /// One interpolation formula on lane vectors: `a`, `b` quaternions `[x, y, z, w]`, `t` the
 /// parameter.
+///
+/// A batch sharing one `t` (every joint of a clip sampled at one time) prepares what depends
+/// on `t` alone once ([`prepare`](Self::prepare), scalar) and applies it to every vector
+/// ([`eval_uniform`](Self::eval_uniform)); that gives the same bits as [`eval`](Self::eval)
+/// with `t` in every lane, which computes the same terms lane by lane.
 pub(crate) trait Interpolation: Copy {
+    /// The terms that depend on `t` only.
+    type Uniform: Copy;
+    fn prepare(t: f32) -> Self::Uniform;
+    fn eval_uniform<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], u: &Self::Uniform) -> [V; 4];
     fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4];
 }
 
@@ -56,6 +65,15 @@ fn shortest_path_sign<V: Vector>(d: V) -> V {
 struct Lerp;
 
 impl Interpolation for Lerp {
+    type Uniform = f32;
+    #[inline(always)]
+    fn prepare(t: f32) -> f32 {
+        t
+    }
+    #[inline(always)]
+    fn eval_uniform<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: &f32) -> [V; 4] {
+        Self::eval::<V, P>(a, b, a[0].splat_like(*t))
+    }
     #[inline(always)]
     fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
         let s = t.splat_like(1.0) - t;
@@ -67,6 +85,15 @@ impl Interpolation for Lerp {
 pub(crate) struct Nlerp;
 
 impl Interpolation for Nlerp {
+    type Uniform = f32;
+    #[inline(always)]
+    fn prepare(t: f32) -> f32 {
+        t
+    }
+    #[inline(always)]
+    fn eval_uniform<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: &f32) -> [V; 4] {
+        Self::eval::<V, P>(a, b, a[0].splat_like(*t))
+    }
     #[inline(always)]
     fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
         let flip = shortest_path_sign(dot::<V, P>(a, b));
@@ -81,23 +108,49 @@ impl Interpolation for Nlerp {
 #[derive(Clone, Copy)]
 pub(crate) struct Slerp;
 
+impl Slerp {
+    /// `0 ≤ t ≤ 1` as two `le`s, false for NaN.
+    #[inline(always)]
+    fn interior<V: Vector>(t: V) -> V::Mask {
+        t.splat_like(0.0).le(t) & t.le(t.splat_like(1.0))
+    }
+}
+
 impl Interpolation for Slerp {
+    type Uniform = HalfAngle<f32, 4>;
+    #[inline(always)]
+    fn prepare(t: f32) -> Self::Uniform {
+        HalfAngle::new(t, EXACT_A, EXACT_B)
+    }
+    /// [`eval`](Self::eval) for one `t`: the polynomial where `t ∈ [0, 1]`, else the
+    /// trigonometric form, as `eval` selects them lane by lane.
+    #[inline(always)]
+    fn eval_uniform<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], u: &Self::Uniform) -> [V; 4] {
+        let one = a[0].splat_like(1.0);
+        let d = dot::<V, P>(a, b);
+        let flip = shortest_path_sign(d);
+        let c = d.abs().min(one);
+        if Slerp::interior(u.t) {
+            half_angle_slerp::<V, P, 4>(a, b, c, flip, &u.splat(one))
+        } else {
+            trig_slerp::<V, P>(a, b, one.splat_like(u.t), c, flip)
+        }
+    }
     /// For `t ∈ [0, 1]`: the half-angle product form of [`SlerpFast`] with four terms
     /// ([`EXACT_A`], [`EXACT_B`]: 2.8e-8 from `sin(sθ)/sin θ` in exact arithmetic, so the f32
     /// roundings dominate) on `c = min(|a·b|, 1)`, so a dot product ≥ 1 gives lerp's
     /// coefficients. No trigonometry, one square root and one division (the deterministic
-    /// `rsqrt`). Outside `[0, 1]` (extrapolation) and for NaN `t`, lane by lane:
+    /// reciprocal). Outside `[0, 1]` (extrapolation) and for NaN `t`, lane by lane:
     /// [`trig_slerp`], exact at any `t`. A vector runs the trigonometric form only when
     /// one of its lanes needs it, and each lane's result depends only on its own inputs.
     #[inline(always)]
     fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
-        let (zero, one) = (t.splat_like(0.0), t.splat_like(1.0));
+        let one = t.splat_like(1.0);
         let d = dot::<V, P>(a, b);
         let flip = shortest_path_sign(d);
         let c = d.abs().min(one);
-        let poly = half_angle_slerp::<V, P, true>(a, b, t, c, flip);
-        // `0 ≤ t ≤ 1` as two `le`s, false for NaN.
-        let interior = zero.le(t) & t.le(one);
+        let poly = half_angle_slerp::<V, P, 4>(a, b, c, flip, &HalfAngle::new(t, EXACT_A, EXACT_B));
+        let interior = Slerp::interior(t);
         if !(!interior).any() {
             return poly;
         }
@@ -119,12 +172,28 @@ impl Interpolation for Slerp {
 #[derive(Clone, Copy)]
 pub(crate) struct SlerpUnit;
 
+impl SlerpUnit {
+    #[inline(always)]
+    fn apply<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], h: &HalfAngle<V, 4>) -> [V; 4] {
+        let d = dot::<V, P>(a, b);
+        let c = d.abs().min(d.splat_like(1.0));
+        half_angle_slerp::<V, P, 4>(a, b, c, shortest_path_sign(d), h)
+    }
+}
+
 impl Interpolation for SlerpUnit {
+    type Uniform = HalfAngle<f32, 4>;
+    #[inline(always)]
+    fn prepare(t: f32) -> Self::Uniform {
+        HalfAngle::new(t, EXACT_A, EXACT_B)
+    }
+    #[inline(always)]
+    fn eval_uniform<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], u: &Self::Uniform) -> [V; 4] {
+        Self::apply::<V, P>(a, b, &u.splat(a[0]))
+    }
     #[inline(always)]
     fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
-        let d = dot::<V, P>(a, b);
-        let c = d.abs().min(t.splat_like(1.0));
-        half_angle_slerp::<V, P, true>(a, b, t, c, shortest_path_sign(d))
+        Self::apply::<V, P>(a, b, &HalfAngle::new(t, EXACT_A, EXACT_B))
     }
 }
 
@@ -180,69 +249,104 @@ const FAST_B: [f32; 3] = [0.333_473_24, 0.390_899_72, 0.568_873_05];
 const EXACT_A: [f32; 4] = [0.333_325_7, 0.100_167_31, 0.045_999_83, 0.036_508_57];
 const EXACT_B: [f32; 4] = [0.333_325_7, 0.400_794_3, 0.407_676_2, 0.655_407_4];
 
-/// The 3-term product form above, given `s` and the terms shared by both coefficients:
-/// `by1 = b₁y`, `by2 = b₂y`, `one_by3 = 1 + b₃y`. For `s = 1` the first factor
-/// `b₁y − a₁(s²y)` is exactly 0 (exactly representable in the fused form too, and then
-/// too small to move `1 +` off 1), so `f(1, θ) = 1` and `f(0, θ) = 0` exactly.
-#[inline(always)]
-fn ratio3<V: Vector, P: Precision>(s: V, y: V, by1: V, by2: V, one_by3: V) -> V {
-    let one = s.splat_like(1.0);
-    let [a1, a2, a3] = FAST_A;
-    let sy = s * s * y;
-    let f = P::mul_add(-s.splat_like(a3), sy, one_by3);
-    let f = P::mul_add(P::mul_add(-s.splat_like(a2), sy, by2), f, one);
-    let f = P::mul_add(P::mul_add(-s.splat_like(a1), sy, by1), f, one);
-    s * f
+/// What the half-angle slerp needs of `t` alone, for `K` product terms: `t`, and for each
+/// half's two ratios `sin(sθ)/sin θ` (at `s₀ = 1 − s` and `s₁ = s`, `s` the position within
+/// the half) the product form multiplied out into a polynomial in `y`,
+/// `f = s + C₁y + … + C_K y^K` with `C₀ = s`, `Cᵢ = Cᵢ₋₁·(bᵢ − aᵢs²)`. Computed with plain
+/// products (no fused multiply-add, whatever the mode), so the scalar terms of a shared `t`
+/// and the lane-wise terms of a per-element `t` are the same bits.
+///
+/// `f(1, θ) = 1` and `f(0, θ) = 0` exactly: at `s = 1`, `b₁ − a₁s² = 0` (`a₁ = b₁`), so every
+/// `Cᵢ` (`i ≥ 1`) is 0; at `s = 0` every term is.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct HalfAngle<T, const K: usize> {
+    t: T,
+    s: [T; 2],
+    terms: [[T; K]; 2],
 }
 
-/// The 4-term form ([`EXACT_A`]), the same way: `by3 = b₃y`, `one_by4 = 1 + b₄y`.
+impl<T: Vector, const K: usize> HalfAngle<T, K> {
+    #[inline(always)]
+    fn new(t: T, a: [f32; K], b: [f32; K]) -> Self {
+        let one = t.splat_like(1.0);
+        let lower = t.le(t.splat_like(0.5));
+        let t2 = t + t;
+        let s1 = T::select(lower, t2, t2 - one);
+        let s0 = one - s1;
+        HalfAngle { t, s: [s0, s1], terms: [product_terms(s0, a, b), product_terms(s1, a, b)] }
+    }
+}
+
+/// `Cᵢ = Cᵢ₋₁·(bᵢ − aᵢs²)` from `C₀ = s`, for `i = 1..=K`.
 #[inline(always)]
-fn ratio4<V: Vector, P: Precision>(s: V, y: V, by: [V; 3], one_by4: V) -> V {
-    let one = s.splat_like(1.0);
-    let [a1, a2, a3, a4] = EXACT_A;
-    let [by1, by2, by3] = by;
-    let sy = s * s * y;
-    let f = P::mul_add(-s.splat_like(a4), sy, one_by4);
-    let f = P::mul_add(P::mul_add(-s.splat_like(a3), sy, by3), f, one);
-    let f = P::mul_add(P::mul_add(-s.splat_like(a2), sy, by2), f, one);
-    let f = P::mul_add(P::mul_add(-s.splat_like(a1), sy, by1), f, one);
-    s * f
+fn product_terms<T: Vector, const K: usize>(s: T, a: [f32; K], b: [f32; K]) -> [T; K] {
+    let s2 = s * s;
+    let mut c = s;
+    let mut out = [s; K];
+    for (o, (a, b)) in out.iter_mut().zip(a.into_iter().zip(b)) {
+        c = c * (s.splat_like(b) - s.splat_like(a) * s2);
+        *o = c;
+    }
+    out
+}
+
+impl<const K: usize> HalfAngle<f32, K> {
+    /// The same terms in every lane of `like`'s type.
+    #[inline(always)]
+    fn splat<V: Vector>(&self, like: V) -> HalfAngle<V, K> {
+        let [s0, s1] = self.s;
+        let mut terms = [[like; K]; 2];
+        for (to, from) in terms.iter_mut().zip(&self.terms) {
+            for (t, c) in to.iter_mut().zip(from) {
+                *t = like.splat_like(*c);
+            }
+        }
+        HalfAngle {
+            t: like.splat_like(self.t),
+            s: [like.splat_like(s0), like.splat_like(s1)],
+            terms,
+        }
+    }
+}
+
+/// `s + C₁y + … + C_K y^K` by Horner's rule (fused in fast mode).
+#[inline(always)]
+fn ratio<V: Vector, P: Precision, const K: usize>(s: V, terms: &[V; K], y: V) -> V {
+    let Some((last, rest)) = terms.split_last() else {
+        return s;
+    };
+    let mut f = *last;
+    for c in rest.iter().rev() {
+        f = P::mul_add(f, y, *c);
+    }
+    P::mul_add(f, y, s)
 }
 
 /// Slerp of `a` and `b` (the shortest-path sign `flip` applied to `b`) at `t ∈ [0, 1]` by
-/// Eberly's half-angle method, `c = |a·b|` (`cos θ`), with the 4-term form if `EXACT`,
-/// the 3-term one otherwise: with `h = (a + b')/|a + b'|` (`= slerp(½)`,
-/// `|a + b'|² = 2 + 2c` for unit inputs), slerp is `slerp(2t; a, h)` for `t ≤ ½` and
-/// `slerp(2t − 1; h, b')` above, on an angle of at most π/4. The result is rewritten in `a`
-/// and `b'` (`h = (a + b')·r`), so no quaternion is selected or built: only the two
-/// coefficients.
+/// Eberly's half-angle method, `c = |a·b|` (`cos θ`), `h` the terms of `t` for `K` product
+/// terms: with `m = (a + b')/|a + b'|` (`= slerp(½)`, `|a + b'|² = 2 + 2c` for unit inputs,
+/// so `|a + b'| = 2cos(θ/2)`), slerp is `slerp(2t; a, m)` for `t ≤ ½` and
+/// `slerp(2t − 1; m, b')` above, on an angle of at most π/4 with `y = 1 − cos(θ/2)`. The
+/// result is rewritten in `a` and `b'` (`m = (a + b')·r`, `r = 1/(2cos(θ/2))`), so no
+/// quaternion is selected or built: only the two coefficients. `cos(θ/2) = √((1 + c)/2)` is
+/// one square root (then `y` needs no division: the reciprocal `r` is computed beside the
+/// polynomials, off their path).
 #[inline(always)]
-fn half_angle_slerp<V: Vector, P: Precision, const EXACT: bool>(
+fn half_angle_slerp<V: Vector, P: Precision, const K: usize>(
     a: [V; 4],
     b: [V; 4],
-    t: V,
     c: V,
     flip: V,
+    h: &HalfAngle<V, K>,
 ) -> [V; 4] {
-    let one = t.splat_like(1.0);
-    let c1 = one + c;
-    let r = P::rsqrt(c1 + c1);
-    // cos(θ/2) = |a + b'|/2 = (1 + c)·r.
-    let y = P::mul_add(-c1, r, one);
-    let lower = t.le(t.splat_like(0.5));
-    let t2 = t + t;
-    let s1 = V::select(lower, t2, t2 - one);
-    let (f0, f1) = if EXACT {
-        let [b1, b2, b3, b4] = EXACT_B;
-        let by = [y * t.splat_like(b1), y * t.splat_like(b2), y * t.splat_like(b3)];
-        let one_by4 = P::mul_add(y, t.splat_like(b4), one);
-        (ratio4::<V, P>(one - s1, y, by, one_by4), ratio4::<V, P>(s1, y, by, one_by4))
-    } else {
-        let [b1, b2, b3] = FAST_B;
-        let (by1, by2) = (y * t.splat_like(b1), y * t.splat_like(b2));
-        let one_by3 = P::mul_add(y, t.splat_like(b3), one);
-        (ratio3::<V, P>(one - s1, y, by1, by2, one_by3), ratio3::<V, P>(s1, y, by1, by2, one_by3))
-    };
+    let one = c.splat_like(1.0);
+    let cos_half = ((one + c) * c.splat_like(0.5)).sqrt();
+    let y = one - cos_half;
+    let r = P::recip(cos_half + cos_half);
+    let lower = h.t.le(h.t.splat_like(0.5));
+    let [s0, s1] = h.s;
+    let [c0, c1] = &h.terms;
+    let (f0, f1) = (ratio::<V, P, K>(s0, c0, y), ratio::<V, P, K>(s1, c1, y));
     let (f0r, f1r) = (f0 * r, f1 * r);
     let ca = V::select(lower, f0 + f1r, f0r);
     let cb = V::select(lower, f1r, f0r + f1);
@@ -252,14 +356,29 @@ fn half_angle_slerp<V: Vector, P: Precision, const EXACT: bool>(
 #[derive(Clone, Copy)]
 pub(crate) struct SlerpFast;
 
-impl Interpolation for SlerpFast {
+impl SlerpFast {
     /// [`half_angle_slerp`] with the 3-term fit, on `c = |a·b|` as it is (non-unit inputs
     /// are blended as they are).
     #[inline(always)]
-    fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
+    fn apply<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], h: &HalfAngle<V, 3>) -> [V; 4] {
         let d = dot::<V, P>(a, b);
-        let flip = shortest_path_sign(d);
-        half_angle_slerp::<V, P, false>(a, b, t, d.abs(), flip)
+        half_angle_slerp::<V, P, 3>(a, b, d.abs(), shortest_path_sign(d), h)
+    }
+}
+
+impl Interpolation for SlerpFast {
+    type Uniform = HalfAngle<f32, 3>;
+    #[inline(always)]
+    fn prepare(t: f32) -> Self::Uniform {
+        HalfAngle::new(t, FAST_A, FAST_B)
+    }
+    #[inline(always)]
+    fn eval_uniform<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], u: &Self::Uniform) -> [V; 4] {
+        Self::apply::<V, P>(a, b, &u.splat(a[0]))
+    }
+    #[inline(always)]
+    fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
+        Self::apply::<V, P>(a, b, &HalfAngle::new(t, FAST_A, FAST_B))
     }
 }
 
@@ -305,14 +424,14 @@ impl<I: Interpolation> Kernel for Uniform<'_, I> {
     fn run<S: Simd, P: Precision>(self, s: S) {
         let [ax, ay, az, aw] = self.a.c;
         let [bx, by, bz, bw] = self.b.c;
-        let t = s.splat(self.t);
+        let u = I::prepare(self.t);
         lanes::map(
             s,
             [ax, ay, az, aw, bx, by, bz, bw],
             self.out.c,
             #[inline(always)]
             |[ax, ay, az, aw, bx, by, bz, bw]| {
-                I::eval::<S::V, P>([ax, ay, az, aw], [bx, by, bz, bw], t)
+                I::eval_uniform::<S::V, P>([ax, ay, az, aw], [bx, by, bz, bw], &u)
             },
         );
     }
@@ -424,8 +543,8 @@ impl Kernels {
     /// - Method for `t ∈ [0, 1]`: [`Kernels::quat_slerp_fast`]'s, the angle halved and then
     ///   Eberly's product form for `sin(sθ)/sin θ`, here with four terms whose seven
     ///   coefficients are fitted to 2.8e-8 in exact arithmetic (below the f32 roundings of
-    ///   the evaluation): no trigonometry, one `1/√x`. For `t` outside `[0, 1]` (or NaN), lane
-    ///   by lane, the trigonometric formula: `sin(uθ)/sin θ` with `θ` from `atan2` of the
+    ///   the evaluation): no trigonometry, one square root and one reciprocal. For `t`
+    ///   outside `[0, 1]` (or NaN), lane by lane, the trigonometric formula: `sin(uθ)/sin θ` with `θ` from `atan2` of the
     ///   same `sin θ` and the crate's `sin_cos`.
     /// - Safe near parallel: both methods stay accurate down to the smallest nonzero angle;
     ///   for `b = ±a` the coefficients are `(1 − t, t)` (the limit; within rounding of it for
@@ -464,13 +583,14 @@ impl Kernels {
         self.interpolate_uniform(Slerp, a, b, t, out)
     }
 
-    /// Fast approximate slerp of unit quaternions along the shortest path: no trigonometry
-    /// and no division other than one `1/√x` per element (correctly rounded in the
-    /// deterministic mode, a refined estimate in the fast mode).
+    /// Fast approximate slerp of unit quaternions along the shortest path: no trigonometry,
+    /// one square root and one reciprocal per element (correctly rounded in the deterministic
+    /// mode; the reciprocal a refined estimate in the fast mode).
     ///
     /// Method, in the style of David Eberly's "A Fast and Accurate Algorithm for Computing
     /// SLERP" (2011, and its revised error analysis): the angle is halved first,
-    /// `h = (a + b')/|a + b'|` (the one `1/√x`), so that each half is an interpolation over
+    /// `h = (a + b')/|a + b'|` (`|a + b'| = 2cos(θ/2)`, the square root), so that each half
+    /// is an interpolation over
     /// at most π/4; there `sin(sθ)/sin θ` is Eberly's product-form polynomial of degree 3
     /// in `cos θ` and 7 in `s`, with its five coefficients fitted for the least maximum
     /// error on that range (8.2e-7, against 6.2e-6 for Eberly's own 3-term coefficients;

@@ -140,32 +140,43 @@ impl CrowdPoses<'_> {
 }
 
 /// One layer of one character: its clip's key search at the character's time and its weight.
-struct CrowdLayer<'l, 'a, R> {
+struct CrowdLayer<'l, 'a, R: Interpolation> {
     clip: &'l Clip<'a>,
     segment: Segment,
-    /// The key rows when every channel is LINEAR.
+    /// The key rows when every channel is LINEAR, and the rotation formula's terms of the
+    /// segment's fraction.
     rows: Option<LinearRows<'a>>,
+    uniform: R::Uniform,
     /// The character's weight for the layer (its element weight in the stage-by-stage form).
     weight: f32,
     rotation: LinearRotation,
     formula: PhantomData<R>,
 }
 
-impl<R> Clone for CrowdLayer<'_, '_, R> {
+impl<R: Interpolation> Clone for CrowdLayer<'_, '_, R> {
     fn clone(&self) -> Self {
         *self
     }
 }
-impl<R> Copy for CrowdLayer<'_, '_, R> {}
+impl<R: Interpolation> Copy for CrowdLayer<'_, '_, R> {}
 
-impl<'l, 'a, R> CrowdLayer<'l, 'a, R> {
+impl<'l, 'a, R: Interpolation> CrowdLayer<'l, 'a, R> {
     #[inline(always)]
     fn new(layer: &'l CrowdFrameLayer<'a>, c: usize, wrap: Wrap, rotation: LinearRotation) -> Self {
         let time = layer.times.get(c).copied().unwrap_or(0.0);
         let segment = Segment::locate(layer.clip.times(), time, wrap);
         let rows = linear_rows(&layer.clip, &segment);
         let weight = layer.weights.get(c).copied().unwrap_or(0.0);
-        CrowdLayer { clip: &layer.clip, segment, rows, weight, rotation, formula: PhantomData }
+        let uniform = R::prepare(segment.fraction());
+        CrowdLayer {
+            clip: &layer.clip,
+            segment,
+            rows,
+            uniform,
+            weight,
+            rotation,
+            formula: PhantomData,
+        }
     }
 }
 
@@ -186,9 +197,7 @@ impl<R: Interpolation> LayerSource for CrowdLayer<'_, '_, R> {
     #[inline(always)]
     fn rotation<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 4] {
         match &self.rows {
-            Some(rows) => {
-                linear_rotation::<S, P, R>(s, &rows.rotation, self.segment.fraction(), j, len)
-            }
+            Some(rows) => linear_rotation::<S, P, R>(s, &rows.rotation, &self.uniform, j, len),
             None => sample_rotation::<S, P>(s, self.clip, &self.segment, self.rotation, j, len),
         }
     }

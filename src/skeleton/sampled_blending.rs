@@ -16,7 +16,6 @@ use crate::kernels::interpolate::{Interpolation, Nlerp, SlerpFast, SlerpUnit};
 use crate::lanes::{Precision, RowsMut, Simd, Vector};
 use crate::soa::{Trs, TrsMut, expect_len};
 use crate::{Error, Kernels};
-use core::marker::PhantomData;
 
 /// The most clip layers one [`SampledBlendingJob`] takes.
 pub const MAX_CLIP_LAYERS: usize = 8;
@@ -186,10 +185,15 @@ impl Frame<'_> {
         pick: impl Fn(usize) -> (&'s ClipLayer<'a>, &'s LinearRows<'a>, f32),
         n: usize,
     ) {
-        let layers: [LinearLayer<'s, 'a, R>; MAX_CLIP_LAYERS] = core::array::from_fn(|i| {
+        let layer = |i: usize| {
             let (layer, rows, t) = pick(i);
-            LinearLayer { layer, rows, t, formula: PhantomData }
-        });
+            LinearLayer { layer, rows, t, uniform: R::prepare(t) }
+        };
+        // The formula's terms once per layer used; the slots past `n` repeat the first.
+        let mut layers: [LinearLayer<'s, 'a, R>; MAX_CLIP_LAYERS] = [layer(0); MAX_CLIP_LAYERS];
+        for (i, slot) in layers.iter_mut().enumerate().take(n).skip(1) {
+            *slot = layer(i);
+        }
         let layers = layers.get(..n).unwrap_or_default();
         let plain =
             self.additive.is_empty() && layers.iter().all(|l| l.layer.joint_weights.is_none());
@@ -258,19 +262,20 @@ impl LayerSource for General<'_, '_> {
 
 /// A clip layer whose channels are all LINEAR, with the rotation formula `R`: a
 /// [`LayerSource`] from its rows, with no per-chunk choice of formulas.
-struct LinearLayer<'s, 'a, R> {
+struct LinearLayer<'s, 'a, R: Interpolation> {
     layer: &'s ClipLayer<'a>,
     rows: &'s LinearRows<'a>,
+    /// The segment's fraction, and the rotation formula's terms of it.
     t: f32,
-    formula: PhantomData<R>,
+    uniform: R::Uniform,
 }
 
-impl<R> Clone for LinearLayer<'_, '_, R> {
+impl<R: Interpolation> Clone for LinearLayer<'_, '_, R> {
     fn clone(&self) -> Self {
         *self
     }
 }
-impl<R> Copy for LinearLayer<'_, '_, R> {}
+impl<R: Interpolation> Copy for LinearLayer<'_, '_, R> {}
 
 impl<R: Interpolation> LayerSource for LinearLayer<'_, '_, R> {
     #[inline(always)]
@@ -287,7 +292,7 @@ impl<R: Interpolation> LayerSource for LinearLayer<'_, '_, R> {
     }
     #[inline(always)]
     fn rotation<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 4] {
-        linear_rotation::<S, P, R>(s, &self.rows.rotation, self.t, j, len)
+        linear_rotation::<S, P, R>(s, &self.rows.rotation, &self.uniform, j, len)
     }
     #[inline(always)]
     fn linear<S: Simd, P: Precision>(&self, s: S, j: usize, len: usize) -> [S::V; 6] {
@@ -301,7 +306,7 @@ impl<R: Interpolation> LayerSource for LinearLayer<'_, '_, R> {
 /// the loops (the same operations in the same order as [`blending::run`]'s per chunk, so the
 /// same bits). The total is > 0 (a sum of weights > 0), so the general blend's fallback to
 /// the rest pose where it is 0 never applies.
-struct LinearBlend<'s, 'a, R> {
+struct LinearBlend<'s, 'a, R: Interpolation> {
     /// The layers of non-zero weight, in order (slots from `count` on are not used).
     layers: [LinearLayer<'s, 'a, R>; MAX_CLIP_LAYERS],
     count: usize,
@@ -310,7 +315,7 @@ struct LinearBlend<'s, 'a, R> {
     out: [&'a mut [f32]; 10],
 }
 
-impl<'s, 'a, R> LinearBlend<'s, 'a, R> {
+impl<'s, 'a, R: Interpolation> LinearBlend<'s, 'a, R> {
     /// `first` and then `others`: the layers of non-zero weight; `first` also fills the
     /// unused slots.
     fn new<'l>(

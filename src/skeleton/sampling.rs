@@ -322,8 +322,9 @@ fn rotations<S: Simd, P: Precision, R: Interpolate>(
     t: f32,
     out: &mut RowsMut<'_, 4>,
 ) {
+    let u = R::prepare(t);
     for_chunks::<S>(n, |j, len| {
-        out.store(s, j, len, linear_rotation::<S, P, R>(s, rows, t, j, len));
+        out.store(s, j, len, linear_rotation::<S, P, R>(s, rows, &u, j, len));
     });
 }
 
@@ -367,23 +368,26 @@ impl Crowd<'_> {
         let mut columns = [0.0f32; TILE];
         let mut segments = [Segment::default(); MAX_LANES];
         let mut linear = [None; MAX_LANES];
+        let mut uniforms = [R::prepare(0.0); MAX_LANES];
         let mut c0 = 0;
         while c0 < chars {
             let nc = if chars - c0 < lanes { chars - c0 } else { lanes };
             let chunk = times.get(c0..c0 + nc).unwrap_or_default();
-            for ((seg, rows), t) in segments.iter_mut().zip(linear.iter_mut()).zip(chunk) {
+            let slots = segments.iter_mut().zip(linear.iter_mut()).zip(uniforms.iter_mut());
+            for (((seg, rows), u), t) in slots.zip(chunk) {
                 *seg = Segment::locate(clip.times(), *t, wrap);
                 *rows = linear_rows(&clip, seg);
+                *u = R::prepare(seg.s);
             }
             let mut j0 = 0;
             while j0 < joints {
                 let nj = if joints - j0 < lanes { joints - j0 } else { lanes };
                 let mut rows_of = RowsMut::new(components_mut(&mut tile, block, block));
-                for (ch, (seg, rows)) in segments.iter().zip(&linear).enumerate().take(nc) {
+                let slots = segments.iter().zip(&linear).zip(&uniforms);
+                for (ch, ((seg, rows), u)) in slots.enumerate().take(nc) {
                     let r = match rows {
                         Some(LinearRows { rotation: rot, linear: lin }) => {
-                            let [q0, q1, q2, q3] =
-                                linear_rotation::<S, P, R>(s, rot, seg.s, j0, nj);
+                            let [q0, q1, q2, q3] = linear_rotation::<S, P, R>(s, rot, u, j0, nj);
                             let [t0, t1, t2, s0, s1, s2] =
                                 linear_lerp::<S, P>(s, lin, seg.s, j0, nj);
                             [t0, t1, t2, q0, q1, q2, q3, s0, s1, s2]
@@ -470,17 +474,18 @@ pub(super) struct LinearRows<'a> {
     pub(super) linear: Rows<'a, 12>,
 }
 
-/// The rotations of joints `j..j + len` from [`linear_rows`]' rotation rows, by the formula `R`.
+/// The rotations of joints `j..j + len` from [`linear_rows`]' rotation rows, by the formula `R`
+/// with the terms `u` of the segment's fraction (`R::prepare`, once per sample).
 #[inline(always)]
 pub(super) fn linear_rotation<S: Simd, P: Precision, R: Interpolate>(
     s: S,
     rows: &Rows<'_, 8>,
-    t: f32,
+    u: &R::Uniform,
     j: usize,
     len: usize,
 ) -> [S::V; 4] {
     let [a0, a1, a2, a3, b0, b1, b2, b3] = rows.load(s, j, len);
-    R::eval::<S::V, P>([a0, a1, a2, a3], [b0, b1, b2, b3], s.splat(t))
+    R::eval_uniform::<S::V, P>([a0, a1, a2, a3], [b0, b1, b2, b3], u)
 }
 
 /// The translations and scales (`tx ty tz sx sy sz`) of joints `j..j + len` from
