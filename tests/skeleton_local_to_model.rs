@@ -320,12 +320,30 @@ fn nan_reaches_only_the_joint_and_its_descendants() {
     }
 }
 
+/// Mostly chains (the parent is the joint before, which the crowd kernel keeps in registers),
+/// with branches to any earlier joint and a few roots.
+fn chain_heavy_parents(rng: &mut Rng, n: usize) -> Vec<u16> {
+    (0..n)
+        .map(|j| match rng.next_u64() % 8 {
+            _ if j == 0 => NO_PARENT,
+            0 => NO_PARENT,
+            1 | 2 => (rng.next_u64() % j as u64) as u16,
+            _ => (j - 1) as u16,
+        })
+        .collect()
+}
+
 #[test]
 fn crowd_matches_each_character_alone() {
     let mut rng = Rng(12);
-    let parents = level_ordered_parents(&mut rng, 40);
-    let sk = Skeleton::new(&parents).unwrap();
-    for characters in [1usize, 3, 16, 37] {
+    let level_ordered = level_ordered_parents(&mut rng, 40);
+    let chain_heavy = chain_heavy_parents(&mut rng, 40);
+    for (parents, characters) in [1usize, 3, 16, 37]
+        .into_iter()
+        .map(|c| (&level_ordered, c))
+        .chain([5usize, 16, 33].into_iter().map(|c| (&chain_heavy, c)))
+    {
+        let sk = Skeleton::new(parents).unwrap();
         let poses: Vec<Soa<10>> = (0..characters).map(|_| random_pose(&mut rng, 40)).collect();
         // Joint-major: element j·characters + c.
         let mut crowd = Soa::<10>::zeros(40 * characters);
@@ -349,7 +367,7 @@ fn crowd_matches_each_character_alone() {
             .run_with(k)
             .unwrap();
             for (c, p) in poses.iter().enumerate() {
-                let want = reference_models(&parents, p);
+                let want = reference_models(parents, p);
                 let mut one = Soa::<12>::zeros(40);
                 for j in 0..40 {
                     for e in 0..12 {

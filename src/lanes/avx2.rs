@@ -165,6 +165,7 @@ mod skin;
 
 impl Simd for Avx2 {
     const LANES: usize = 8;
+    const REGISTERS: usize = 16;
     type V = F32x8;
 
     #[inline(always)]

@@ -172,6 +172,7 @@ mod skin;
 
 impl Simd for Avx512 {
     const LANES: usize = 16;
+    const REGISTERS: usize = 32;
     type V = F32x16;
 
     #[inline(always)]

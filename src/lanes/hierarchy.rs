@@ -2,7 +2,7 @@
 //! [`Simd::local_to_model`]: every joint's local affine with SIMD across the joints, then the
 //! hierarchy in joint order with one scalar 3×4 product per joint.
 
-use super::{Precision, Simd, map};
+use super::{Precision, Simd, Vector, map};
 use crate::kernels::algebra::{affine_mul, trs_to_affine};
 
 /// `models[j] = T·R·S` of `locals[j]` for `j` in `from..to` (the shortest slice bounds it),
@@ -83,8 +83,12 @@ pub(crate) unsafe fn chain_affines_raw<P: Precision>(
 /// root (or its parent is not before it); the same formulas as [`local_affines`] and
 /// [`chain_affines`]. Joints past the shortest slice are not touched.
 ///
-/// The component pointers are found once, so the joint loop does no slicing: a crowd of 64
-/// characters has only four chunks of sixteen per joint, where per-joint slice set-up showed.
+/// With 32 vector registers, one chunk of `LANES` characters at a time walks the whole
+/// hierarchy, so the previous joint's model is still in registers when it is the parent (a
+/// chain: most joints of a skeleton) and is not read back (AVX-512, 64 × 64: 1.25× faster).
+/// With 16, holding it spills more than the reload costs (AVX2 1.4× slower, SSE2 1.6×):
+/// there each joint's chunks are done in turn, the parent read back a row at a time. The
+/// component pointers are found once, so the joint loop does no slicing.
 #[inline(always)]
 pub(crate) fn crowd_local_to_model<S: Simd, P: Precision>(
     s: S,
@@ -100,9 +104,116 @@ pub(crate) fn crowd_local_to_model<S: Simd, P: Precision>(
     let joints = (len.unwrap_or(0) / characters).min(parents.len());
     let lp = locals.map(|l| l.as_ptr());
     let mp = models.each_mut().map(|m| m.as_mut_ptr());
+    let parents = parents.get(..joints).unwrap_or_default();
+    let lanes = S::LANES;
+    if S::REGISTERS < 32 {
+        // SAFETY: as below, for all characters.
+        unsafe { joint_by_joint::<S, P>(s, lp, mp, parents, characters) };
+        return;
+    }
+    let mut i = 0;
+    while i < characters {
+        let w = lanes.min(characters - i);
+        // SAFETY: characters `i..i + w` of every joint `j < joints`, elements
+        // `j · characters + i..+ w`, lie inside every slice (`joints · characters ≤` each
+        // length); `mp`'s slices are written only through these pointers meanwhile.
+        unsafe {
+            if w == lanes {
+                crowd_chunk::<S, P, true>(s, lp, mp, parents, characters, i, w);
+            } else {
+                crowd_chunk::<S, P, false>(s, lp, mp, parents, characters, i, w);
+            }
+        }
+        i += w;
+    }
+}
+
+/// [`crowd_local_to_model`] for characters `i..i + w` (`w = LANES` if `FULL`, so loads and
+/// stores need no length test), every joint of `parents` in order.
+///
+/// # Safety
+/// For every joint `j < parents.len()`, elements `j · characters + i..+ w` are valid for
+/// reads through `lp` and for reads and writes through `mp`, which nothing else accesses
+/// meanwhile.
+#[inline(always)]
+unsafe fn crowd_chunk<S: Simd, P: Precision, const FULL: bool>(
+    s: S,
+    lp: [*const f32; 10],
+    mp: [*mut f32; 12],
+    parents: &[u16],
+    characters: usize,
+    i: usize,
+    w: usize,
+) {
+    let lanes = if FULL { S::LANES } else { w };
+    let z = s.splat(0.0);
+    // The model of the joint before, for these characters (none before joint 0).
+    let mut prev = [z; 12];
+    for (j, p) in parents.iter().enumerate() {
+        let p = usize::from(*p);
+        let base = j * characters + i;
+        let mut t = [z; 10];
+        for (t, l) in t.iter_mut().zip(lp) {
+            // SAFETY: `base..base + w` is inside the locals (the caller's).
+            *t = unsafe { load_at(s, l.add(base), w, lanes) };
+        }
+        let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = t;
+        let m = trs_to_affine([tx, ty, tz], [rx, ry, rz, rw], [sx, sy, sz]);
+        let model = if p + 1 == j {
+            affine_mul::<S::V, P>(prev, m)
+        } else if p < j {
+            // `affine_mul(parent, m)` a row at a time: each row's four parent entries are
+            // loaded where they are used, so the parent's twelve vectors and the product's
+            // are never live together (with them, the loop spent more time on spills than
+            // on arithmetic).
+            let pb = p * characters + i;
+            let mut out = [z; 12];
+            for r in 0..3 {
+                let [q0, q1, q2, qt] = [mp[r], mp[3 + r], mp[6 + r], mp[9 + r]];
+                // SAFETY: the parent's block `pb..pb + w` (`p < j`) is inside every slice
+                // and was written earlier in this walk.
+                let [a0, a1, a2, at] = unsafe {
+                    [
+                        load_at(s, q0.add(pb), w, lanes),
+                        load_at(s, q1.add(pb), w, lanes),
+                        load_at(s, q2.add(pb), w, lanes),
+                        load_at(s, qt.add(pb), w, lanes),
+                    ]
+                };
+                [out[r], out[3 + r], out[6 + r], out[9 + r]] =
+                    affine_row::<S::V, P>([a0, a1, a2, at], &m);
+            }
+            out
+        } else {
+            m
+        };
+        for (v, q) in model.into_iter().zip(mp) {
+            // SAFETY: `base..base + w` is inside the models, written through one slice at a
+            // time.
+            unsafe { store_at(s, v, q.add(base), w, lanes) };
+        }
+        prev = model;
+    }
+}
+
+/// [`crowd_local_to_model`] a joint at a time, its chunks of characters in turn, the parent
+/// read back a row at a time.
+///
+/// # Safety
+/// For every joint `j < parents.len()`, elements `j · characters..(j + 1) · characters` are
+/// valid for reads through `lp` and for reads and writes through `mp`, which nothing else
+/// accesses meanwhile.
+#[inline(always)]
+unsafe fn joint_by_joint<S: Simd, P: Precision>(
+    s: S,
+    lp: [*const f32; 10],
+    mp: [*mut f32; 12],
+    parents: &[u16],
+    characters: usize,
+) {
     let lanes = S::LANES;
     let z = s.splat(0.0);
-    for (j, p) in parents.iter().enumerate().take(joints) {
+    for (j, p) in parents.iter().enumerate() {
         let p = usize::from(*p);
         let parent = if p < j { Some(p * characters) } else { None };
         let base = j * characters;
@@ -111,7 +222,7 @@ pub(crate) fn crowd_local_to_model<S: Simd, P: Precision>(
             let w = lanes.min(characters - i);
             let mut t = [z; 10];
             for (t, l) in t.iter_mut().zip(lp) {
-                // SAFETY: `base + i + w ≤ joints · characters ≤` every slice's length.
+                // SAFETY: `base + i + w ≤ (j + 1) · characters`, inside the locals.
                 *t = unsafe { load_at(s, l.add(base + i), w, lanes) };
             }
             let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = t;
@@ -135,12 +246,7 @@ pub(crate) fn crowd_local_to_model<S: Simd, P: Precision>(
                                 load_at(s, qt.add(pb + i), w, lanes),
                             ]
                         };
-                        let row = [
-                            P::mul_add(a2, m[2], P::mul_add(a1, m[1], a0 * m[0])),
-                            P::mul_add(a2, m[5], P::mul_add(a1, m[4], a0 * m[3])),
-                            P::mul_add(a2, m[8], P::mul_add(a1, m[7], a0 * m[6])),
-                            P::mul_add(a2, m[11], P::mul_add(a1, m[10], a0 * m[9])) + at,
-                        ];
+                        let row = affine_row::<S::V, P>([a0, a1, a2, at], &m);
                         for (v, q) in row.into_iter().zip([q0, q1, q2, qt]) {
                             // SAFETY: as for the locals; this joint's block is written
                             // through one slice at a time, disjoint from the parent's.
@@ -159,6 +265,18 @@ pub(crate) fn crowd_local_to_model<S: Simd, P: Precision>(
             i += w;
         }
     }
+}
+
+/// One row of `affine_mul(a, m)`: `a`'s row `[a0, a1, a2, at]` (linear part, then
+/// translation) times `m`, giving the row's entries in columns 0, 1, 2 and the translation.
+#[inline(always)]
+fn affine_row<V: Vector, P: Precision>([a0, a1, a2, at]: [V; 4], m: &[V; 12]) -> [V; 4] {
+    [
+        P::mul_add(a2, m[2], P::mul_add(a1, m[1], a0 * m[0])),
+        P::mul_add(a2, m[5], P::mul_add(a1, m[4], a0 * m[3])),
+        P::mul_add(a2, m[8], P::mul_add(a1, m[7], a0 * m[6])),
+        P::mul_add(a2, m[11], P::mul_add(a1, m[10], a0 * m[9])) + at,
+    ]
 }
 
 /// `w ≤ LANES` floats at `p`: a whole vector, or a zero-padded partial one.

@@ -127,6 +127,8 @@ pub(crate) trait Vector:
 pub(crate) trait Simd: Copy {
     /// Lanes per vector.
     const LANES: usize;
+    /// Vector registers the ISA has (what a loop may keep live without spilling).
+    const REGISTERS: usize;
     /// The vector type.
     type V: Vector;
 

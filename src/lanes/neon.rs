@@ -188,6 +188,7 @@ impl Transpose4 for Neon {
 
 impl Simd for Neon {
     const LANES: usize = 4;
+    const REGISTERS: usize = 32;
     type V = F32x4;
 
     #[inline(always)]

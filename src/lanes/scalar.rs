@@ -78,6 +78,7 @@ impl Vector for f32 {
 
 impl Simd for Scalar {
     const LANES: usize = 1;
+    const REGISTERS: usize = 16;
     type V = f32;
 
     #[inline(always)]

@@ -162,6 +162,7 @@ impl Transpose4 for Simd128 {
 
 impl Simd for Simd128 {
     const LANES: usize = 4;
+    const REGISTERS: usize = 16;
     type V = F32x4;
 
     #[inline(always)]

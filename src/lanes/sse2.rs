@@ -182,6 +182,7 @@ impl Transpose4 for Sse2 {
 
 impl Simd for Sse2 {
     const LANES: usize = 4;
+    const REGISTERS: usize = 16;
     type V = F32x4;
 
     #[inline(always)]
