@@ -436,6 +436,60 @@ fn two_keys_by_hand() {
     }
 }
 
+/// The key search (a guess from the mean spacing, checked, else a binary search) finds the
+/// key at or before the time on evenly spaced keys, nearly even ones and uneven ones: at each
+/// key, a float either side of it and between keys. A STEP clip whose translation is the key
+/// index shows which key was found.
+#[test]
+fn key_search_finds_the_segment_for_any_spacing() {
+    let mut rng = Rng(41);
+    let even = |n: usize, dt: f32, t0: f32| (0..n).map(|k| t0 + k as f32 * dt).collect::<Vec<_>>();
+    let mut spacings = vec![
+        even(2, 1.0, 0.0),
+        even(31, 1.0 / 30.0, 0.0),
+        even(240, 1.0 / 60.0, 3.25),
+        even(1000, 0.001, -0.5),
+    ];
+    // Nearly even (jitter of a few percent of the step), then uneven.
+    spacings.push((0..97).map(|k| k as f32 * 0.04 + rng.uniform(-0.001, 0.001) as f32).collect());
+    spacings.push(random_times(&mut rng, 50));
+    let mut uneven = random_times(&mut rng, 20);
+    let end = uneven[19];
+    uneven.extend((1..40).map(|k| end + k as f32 * 1e-3));
+    spacings.push(uneven);
+    for times in &spacings {
+        assert!(times.windows(2).all(|w| w[0] < w[1]));
+        let n = times.len();
+        let t: Vec<f32> = (0..n).flat_map(|k| [k as f32, 0.0, 0.0]).collect();
+        let q: Vec<f32> = (0..n).flat_map(|_| [0.0f32, 0.0, 0.0, 1.0]).collect();
+        let sc: Vec<f32> = (0..n).flat_map(|_| [1.0f32; 3]).collect();
+        let clip = Clip::new(
+            1,
+            times,
+            ChannelKeys::new(Step, &t),
+            ChannelKeys::new(Step, &q),
+            ChannelKeys::new(Step, &sc),
+        )
+        .unwrap();
+        let mut probes = Vec::new();
+        for (k, &x) in times.iter().enumerate() {
+            probes.extend([x, x.next_down(), x.next_up()]);
+            if let Some(&y) = times.get(k + 1) {
+                probes.push(x + (y - x) * 0.5);
+            }
+        }
+        for _ in 0..200 {
+            probes.push(rng.uniform(f64::from(times[0]), f64::from(times[n - 1])) as f32);
+        }
+        let k = Kernels::new();
+        for time in probes {
+            let want = times.iter().rposition(|x| *x <= time).unwrap_or(0);
+            let got = sample(k, clip, time, Wrap::Clamp, LinearRotation::Slerp).row(0)[0];
+            assert_eq!(got, want as f32, "{n} keys, t = {time:e}");
+        }
+    }
+}
+
 #[test]
 fn step_jumps_at_the_next_key() {
     let times = [0.0f32, 1.0, 2.0];

@@ -87,7 +87,7 @@ impl Segment {
             };
         }
         // first < t < last, so 1 ≤ i ≤ n − 1.
-        let i = times.partition_point(|x| *x <= t).clamp(1, n - 1);
+        let i = key_after(times, t, first, last);
         let (t0, t1) =
             (times.get(i - 1).copied().unwrap_or(first), times.get(i).copied().unwrap_or(last));
         let d = t1 - t0;
@@ -108,6 +108,31 @@ impl Segment {
     pub(crate) fn fraction(&self) -> f32 {
         self.s
     }
+}
+
+/// The first key after `t` (`times.partition_point(|x| *x <= t)`), for `first < t < last`
+/// and `times` increasing, `n ≥ 2`: in `1..n`. First a guess from the mean key spacing,
+/// taken if the keys around it bracket `t` (so the result is the search's, whatever the
+/// spacing): at once for evenly spaced keys, the common case of sampled motion, where the
+/// binary search was a tenth of a crowd frame. Otherwise the binary search.
+#[inline]
+fn key_after(times: &[f32], t: f32, first: f32, last: f32) -> usize {
+    let n = times.len();
+    let steps = (n - 1) as f32;
+    // The segment `guess..guess + 1` if the keys are evenly spaced (a float-to-int cast
+    // saturates; NaN gives 0).
+    let guess = ((t - first) / (last - first) * steps) as usize;
+    let i = guess.saturating_add(1).clamp(1, n - 1);
+    // Try the guess's segment, then the ones either side of it.
+    for i in [i, i + 1, i - 1] {
+        if let (Some(a), Some(b)) = (times.get(i.wrapping_sub(1)), times.get(i))
+            && *a <= t
+            && t < *b
+        {
+            return i;
+        }
+    }
+    times.partition_point(|x| *x <= t).clamp(1, n - 1)
 }
 
 /// `time` wrapped into `[first, last)`.
