@@ -61,41 +61,46 @@ fn shortest_path_sign<V: Vector>(d: V) -> V {
     V::select(d.lt(zero), d.splat_like(-0.0), zero)
 }
 
+/// `Interpolation` for a type whose `apply` takes `t` itself: nothing to prepare.
+macro_rules! plain_interpolation {
+    ($ty:ty) => {
+        impl Interpolation for $ty {
+            type Uniform = f32;
+            #[inline(always)]
+            fn prepare(t: f32) -> f32 {
+                t
+            }
+            #[inline(always)]
+            fn eval_uniform<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: &f32) -> [V; 4] {
+                Self::apply::<V, P>(a, b, a[0].splat_like(*t))
+            }
+            #[inline(always)]
+            fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
+                Self::apply::<V, P>(a, b, t)
+            }
+        }
+    };
+}
+
 #[derive(Clone, Copy)]
 struct Lerp;
 
-impl Interpolation for Lerp {
-    type Uniform = f32;
+impl Lerp {
     #[inline(always)]
-    fn prepare(t: f32) -> f32 {
-        t
-    }
-    #[inline(always)]
-    fn eval_uniform<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: &f32) -> [V; 4] {
-        Self::eval::<V, P>(a, b, a[0].splat_like(*t))
-    }
-    #[inline(always)]
-    fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
+    fn apply<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
         let s = t.splat_like(1.0) - t;
         combine::<V, P>(a, s, b, t)
     }
 }
 
+plain_interpolation!(Lerp);
+
 #[derive(Clone, Copy)]
 pub(crate) struct Nlerp;
 
-impl Interpolation for Nlerp {
-    type Uniform = f32;
+impl Nlerp {
     #[inline(always)]
-    fn prepare(t: f32) -> f32 {
-        t
-    }
-    #[inline(always)]
-    fn eval_uniform<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: &f32) -> [V; 4] {
-        Self::eval::<V, P>(a, b, a[0].splat_like(*t))
-    }
-    #[inline(always)]
-    fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
+    fn apply<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
         let flip = shortest_path_sign(dot::<V, P>(a, b));
         let s = t.splat_like(1.0) - t;
         // (−b)·t = b·(−t) exactly: flipping the coefficient is flipping b.
@@ -104,6 +109,8 @@ impl Interpolation for Nlerp {
         [q[0] * r, q[1] * r, q[2] * r, q[3] * r]
     }
 }
+
+plain_interpolation!(Nlerp);
 
 #[derive(Clone, Copy)]
 pub(crate) struct Slerp;
@@ -181,21 +188,33 @@ impl SlerpUnit {
     }
 }
 
-impl Interpolation for SlerpUnit {
-    type Uniform = HalfAngle<f32, 4>;
-    #[inline(always)]
-    fn prepare(t: f32) -> Self::Uniform {
-        HalfAngle::new(t, EXACT_A, EXACT_B)
-    }
-    #[inline(always)]
-    fn eval_uniform<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], u: &Self::Uniform) -> [V; 4] {
-        Self::apply::<V, P>(a, b, &u.splat(a[0]))
-    }
-    #[inline(always)]
-    fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
-        Self::apply::<V, P>(a, b, &HalfAngle::new(t, EXACT_A, EXACT_B))
-    }
+/// `Interpolation` for a type whose `apply` takes [`HalfAngle`] terms of `K` product terms
+/// with the coefficients `A`, `B`: prepared once for a shared `t`, lane by lane otherwise.
+macro_rules! half_angle_interpolation {
+    ($ty:ty, $k:literal, $a:expr, $b:expr) => {
+        impl Interpolation for $ty {
+            type Uniform = HalfAngle<f32, $k>;
+            #[inline(always)]
+            fn prepare(t: f32) -> Self::Uniform {
+                HalfAngle::new(t, $a, $b)
+            }
+            #[inline(always)]
+            fn eval_uniform<V: Vector, P: Precision>(
+                a: [V; 4],
+                b: [V; 4],
+                u: &Self::Uniform,
+            ) -> [V; 4] {
+                Self::apply::<V, P>(a, b, &u.splat(a[0]))
+            }
+            #[inline(always)]
+            fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
+                Self::apply::<V, P>(a, b, &HalfAngle::new(t, $a, $b))
+            }
+        }
+    };
 }
+
+half_angle_interpolation!(SlerpUnit, 4, EXACT_A, EXACT_B);
 
 /// Slerp by its trigonometric formula, for any `t` (given `c = min(|a·b|, 1)` and the
 /// shortest-path sign): with `u = t` for `t ≤ ½`, `u = 1 − t` above (exact),
@@ -366,21 +385,7 @@ impl SlerpFast {
     }
 }
 
-impl Interpolation for SlerpFast {
-    type Uniform = HalfAngle<f32, 3>;
-    #[inline(always)]
-    fn prepare(t: f32) -> Self::Uniform {
-        HalfAngle::new(t, FAST_A, FAST_B)
-    }
-    #[inline(always)]
-    fn eval_uniform<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], u: &Self::Uniform) -> [V; 4] {
-        Self::apply::<V, P>(a, b, &u.splat(a[0]))
-    }
-    #[inline(always)]
-    fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
-        Self::apply::<V, P>(a, b, &HalfAngle::new(t, FAST_A, FAST_B))
-    }
-}
+half_angle_interpolation!(SlerpFast, 3, FAST_A, FAST_B);
 
 /// An interpolation with one `t` per element.
 struct PerElement<'a, I> {
