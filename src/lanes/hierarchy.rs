@@ -145,7 +145,8 @@ unsafe fn crowd_chunk<S: Simd, P: Precision, const FULL: bool>(
     i: usize,
     w: usize,
 ) {
-    let lanes = if FULL { S::LANES } else { w };
+    // A constant for whole chunks, so that `load_at` and `store_at` lose their length test.
+    let (w, lanes) = (if FULL { S::LANES } else { w }, S::LANES);
     let z = s.splat(0.0);
     // The model of the joint before, for these characters (none before joint 0).
     let mut prev = [z; 12];

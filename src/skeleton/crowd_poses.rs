@@ -8,8 +8,6 @@
 //! character's weights are single values, the rest pose is read as it is, and only the blend
 //! is transposed.
 
-use core::marker::PhantomData;
-
 use super::blending::{self, BlendChunk, LayerSource};
 use super::clip::{ChannelKind, Clip};
 use super::crowd_frame::CrowdFrameLayer;
@@ -150,7 +148,6 @@ struct CrowdLayer<'l, 'a, R: Interpolation> {
     /// The character's weight for the layer (its element weight in the stage-by-stage form).
     weight: f32,
     rotation: LinearRotation,
-    formula: PhantomData<R>,
 }
 
 impl<R: Interpolation> Clone for CrowdLayer<'_, '_, R> {
@@ -168,15 +165,7 @@ impl<'l, 'a, R: Interpolation> CrowdLayer<'l, 'a, R> {
         let rows = linear_rows(&layer.clip, &segment);
         let weight = layer.weights.get(c).copied().unwrap_or(0.0);
         let uniform = R::prepare(segment.fraction());
-        CrowdLayer {
-            clip: &layer.clip,
-            segment,
-            rows,
-            uniform,
-            weight,
-            rotation,
-            formula: PhantomData,
-        }
+        CrowdLayer { clip: &layer.clip, segment, rows, uniform, weight, rotation }
     }
 }
 
