@@ -85,7 +85,7 @@ pub(crate) unsafe fn chain_affines_raw<P: Precision>(
 ///
 /// With 32 vector registers, one chunk of `LANES` characters at a time walks the whole
 /// hierarchy, so the previous joint's model is still in registers when it is the parent (a
-/// chain: most joints of a skeleton) and is not read back (AVX-512, 64 × 64: 1.25× faster).
+/// chain: most joints of a skeleton) and is not read back (AVX-512, 64 × 64: 1.3× faster).
 /// With 16, holding it spills more than the reload costs (AVX2 1.4× slower, SSE2 1.6×):
 /// there each joint's chunks are done in turn, the parent read back a row at a time. The
 /// component pointers are found once, so the joint loop does no slicing.
