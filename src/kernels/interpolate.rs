@@ -121,6 +121,14 @@ impl Slerp {
     fn interior<V: Vector>(t: V) -> V::Mask {
         t.splat_like(0.0).le(t) & t.le(t.splat_like(1.0))
     }
+
+    /// `(c, flip)`: `cos θ = min(|a·b|, 1)` (a dot product ≥ 1 from non-unit inputs gives
+    /// lerp's coefficients) and the shortest-path sign.
+    #[inline(always)]
+    fn cos_and_sign<V: Vector, P: Precision>(a: [V; 4], b: [V; 4]) -> (V, V) {
+        let d = dot::<V, P>(a, b);
+        (d.abs().min(d.splat_like(1.0)), shortest_path_sign(d))
+    }
 }
 
 impl Interpolation for Slerp {
@@ -133,14 +141,11 @@ impl Interpolation for Slerp {
     /// trigonometric form, as `eval` selects them lane by lane.
     #[inline(always)]
     fn eval_uniform<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], u: &Self::Uniform) -> [V; 4] {
-        let one = a[0].splat_like(1.0);
-        let d = dot::<V, P>(a, b);
-        let flip = shortest_path_sign(d);
-        let c = d.abs().min(one);
+        let (c, flip) = Slerp::cos_and_sign::<V, P>(a, b);
         if Slerp::interior(u.t) {
-            half_angle_slerp::<V, P, 4>(a, b, c, flip, &u.splat(one))
+            half_angle_slerp::<V, P, 4>(a, b, c, flip, &u.splat(c))
         } else {
-            trig_slerp::<V, P>(a, b, one.splat_like(u.t), c, flip)
+            trig_slerp::<V, P>(a, b, c.splat_like(u.t), c, flip)
         }
     }
     /// For `t ∈ [0, 1]`: the half-angle product form of [`SlerpFast`] with four terms
@@ -152,10 +157,7 @@ impl Interpolation for Slerp {
     /// one of its lanes needs it, and each lane's result depends only on its own inputs.
     #[inline(always)]
     fn eval<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], t: V) -> [V; 4] {
-        let one = t.splat_like(1.0);
-        let d = dot::<V, P>(a, b);
-        let flip = shortest_path_sign(d);
-        let c = d.abs().min(one);
+        let (c, flip) = Slerp::cos_and_sign::<V, P>(a, b);
         let poly = half_angle_slerp::<V, P, 4>(a, b, c, flip, &HalfAngle::new(t, EXACT_A, EXACT_B));
         let interior = Slerp::interior(t);
         if !(!interior).any() {
@@ -182,9 +184,8 @@ pub(crate) struct SlerpUnit;
 impl SlerpUnit {
     #[inline(always)]
     fn apply<V: Vector, P: Precision>(a: [V; 4], b: [V; 4], h: &HalfAngle<V, 4>) -> [V; 4] {
-        let d = dot::<V, P>(a, b);
-        let c = d.abs().min(d.splat_like(1.0));
-        half_angle_slerp::<V, P, 4>(a, b, c, shortest_path_sign(d), h)
+        let (c, flip) = Slerp::cos_and_sign::<V, P>(a, b);
+        half_angle_slerp::<V, P, 4>(a, b, c, flip, h)
     }
 }
 
@@ -549,8 +550,8 @@ impl Kernels {
     ///   Eberly's product form for `sin(sθ)/sin θ`, here with four terms whose seven
     ///   coefficients are fitted to 2.8e-8 in exact arithmetic (below the f32 roundings of
     ///   the evaluation): no trigonometry, one square root and one reciprocal. For `t`
-    ///   outside `[0, 1]` (or NaN), lane by lane, the trigonometric formula: `sin(uθ)/sin θ` with `θ` from `atan2` of the
-    ///   same `sin θ` and the crate's `sin_cos`.
+    ///   outside `[0, 1]` (or NaN), lane by lane, the trigonometric formula: `sin(uθ)/sin θ`
+    ///   with `θ` from `atan2` of the same `sin θ` and the crate's `sin_cos`.
     /// - Safe near parallel: both methods stay accurate down to the smallest nonzero angle;
     ///   for `b = ±a` the coefficients are `(1 − t, t)` (the limit; within rounding of it for
     ///   `t ∈ [0, 1]`), so `b = −a` gives `a` (q and −q are one rotation).

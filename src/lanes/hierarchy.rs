@@ -170,19 +170,10 @@ unsafe fn crowd_chunk<S: Simd, P: Precision, const FULL: bool>(
             let pb = p * characters + i;
             let mut out = [z; 12];
             for r in 0..3 {
-                let [q0, q1, q2, qt] = [mp[r], mp[3 + r], mp[6 + r], mp[9 + r]];
                 // SAFETY: the parent's block `pb..pb + w` (`p < j`) is inside every slice
                 // and was written earlier in this walk.
-                let [a0, a1, a2, at] = unsafe {
-                    [
-                        load_at(s, q0.add(pb), w, lanes),
-                        load_at(s, q1.add(pb), w, lanes),
-                        load_at(s, q2.add(pb), w, lanes),
-                        load_at(s, qt.add(pb), w, lanes),
-                    ]
-                };
-                [out[r], out[3 + r], out[6 + r], out[9 + r]] =
-                    affine_row::<S::V, P>([a0, a1, a2, at], &m);
+                let a = unsafe { load_row(s, row_of(mp, r), pb, w, lanes) };
+                [out[r], out[3 + r], out[6 + r], out[9 + r]] = affine_row::<S::V, P>(a, &m);
             }
             out
         } else {
@@ -235,20 +226,13 @@ unsafe fn joint_by_joint<S: Simd, P: Precision>(
                 // them, the loop spent more time on spills than on arithmetic).
                 Some(pb) => {
                     for r in 0..3 {
-                        let [q0, q1, q2, qt] = [mp[r], mp[3 + r], mp[6 + r], mp[9 + r]];
+                        let q = row_of(mp, r);
                         // SAFETY: the parent's block `pb..pb + characters` lies before this
                         // joint's (`p < j`) and inside every slice; nothing writes it
                         // meanwhile.
-                        let [a0, a1, a2, at] = unsafe {
-                            [
-                                load_at(s, q0.add(pb + i), w, lanes),
-                                load_at(s, q1.add(pb + i), w, lanes),
-                                load_at(s, q2.add(pb + i), w, lanes),
-                                load_at(s, qt.add(pb + i), w, lanes),
-                            ]
-                        };
-                        let row = affine_row::<S::V, P>([a0, a1, a2, at], &m);
-                        for (v, q) in row.into_iter().zip([q0, q1, q2, qt]) {
+                        let a = unsafe { load_row(s, q, pb + i, w, lanes) };
+                        let row = affine_row::<S::V, P>(a, &m);
+                        for (v, q) in row.into_iter().zip(q) {
                             // SAFETY: as for the locals; this joint's block is written
                             // through one slice at a time, disjoint from the parent's.
                             unsafe { store_at(s, v, q.add(base + i), w, lanes) };
@@ -265,6 +249,36 @@ unsafe fn joint_by_joint<S: Simd, P: Precision>(
             }
             i += w;
         }
+    }
+}
+
+/// Row `r` of a 3×4 affine's twelve component pointers: its three linear entries, then its
+/// translation.
+#[inline(always)]
+fn row_of(mp: [*mut f32; 12], r: usize) -> [*mut f32; 4] {
+    [mp[r], mp[3 + r], mp[6 + r], mp[9 + r]]
+}
+
+/// The four entries of a row (`row_of`) at elements `e..e + w`.
+///
+/// # Safety
+/// Each pointer is valid for reads of `e + w` floats.
+#[inline(always)]
+unsafe fn load_row<S: Simd>(
+    s: S,
+    [q0, q1, q2, qt]: [*mut f32; 4],
+    e: usize,
+    w: usize,
+    lanes: usize,
+) -> [S::V; 4] {
+    // SAFETY: the caller's.
+    unsafe {
+        [
+            load_at(s, q0.add(e), w, lanes),
+            load_at(s, q1.add(e), w, lanes),
+            load_at(s, q2.add(e), w, lanes),
+            load_at(s, qt.add(e), w, lanes),
+        ]
     }
 }
 
