@@ -265,7 +265,17 @@ impl Simd for Avx2 {
             // `src` holds at least 64 floats, so row `i < 8` (floats 8i..8i + 8) is inside it.
             *r = avx!(_mm256_loadu_ps(src.as_ptr().add(8 * i)));
         }
-        for (j, v) in skin::transpose_8x8(r).into_iter().enumerate().take(rows) {
+        let block = skin::transpose_8x8(r);
+        if super::whole_block_fits(dst.len(), stride, rows, cols, 8) {
+            let p = dst.as_mut_ptr();
+            for (j, v) in block.iter().enumerate() {
+                // Row `j < 8` is floats `j·stride..j·stride + 8`, inside `dst` (checked:
+                // `7·stride + 8 ≤ dst.len()`); `storeu` has no alignment requirement.
+                avx!(_mm256_storeu_ps(p.add(j * stride), v.0));
+            }
+            return;
+        }
+        for (j, v) in block.into_iter().enumerate().take(rows) {
             let at = j * stride;
             // Lanes `0..cols` of the row, where it fits (`store` writes only what `d` holds).
             if let Some(d) = dst.get_mut(at..at.saturating_add(cols.min(8))) {

@@ -291,7 +291,17 @@ impl Simd for Avx512 {
             // `src` holds at least 256 floats, so row `i < 16` (floats 16i..16i + 16) is in it.
             *r = avx512!(_mm512_loadu_ps(src.as_ptr().add(16 * i)));
         }
-        for (j, v) in skin::transpose_16x16(r).into_iter().enumerate().take(rows) {
+        let block = skin::transpose_16x16(r);
+        if super::whole_block_fits(dst.len(), stride, rows, cols, 16) {
+            let p = dst.as_mut_ptr();
+            for (j, v) in block.iter().enumerate() {
+                // Row `j < 16` is floats `j·stride..j·stride + 16`, inside `dst` (checked:
+                // `15·stride + 16 ≤ dst.len()`); `storeu` has no alignment requirement.
+                avx512!(_mm512_storeu_ps(p.add(j * stride), *v));
+            }
+            return;
+        }
+        for (j, v) in block.into_iter().enumerate().take(rows) {
             let at = j * stride;
             // Lanes `0..cols` of the row, where it fits (`store` writes only what `d` holds).
             if let Some(d) = dst.get_mut(at..at.saturating_add(cols.min(16))) {

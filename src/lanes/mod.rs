@@ -310,6 +310,19 @@ fn transpose_block_to_through_tile<S: Simd>(
     store_block_rows(s, rows_of_tile, dst, stride, rows, cols);
 }
 
+/// Whether a whole `lanes × lanes` block stored at `dst[0..]` with rows `stride` apart fits
+/// in `dst.len()` floats: every row of it stored, each in full (the register backends then
+/// store the rows without a check per row).
+#[inline(always)]
+fn whole_block_fits(len: usize, stride: usize, rows: usize, cols: usize, lanes: usize) -> bool {
+    rows == lanes
+        && cols == lanes
+        && stride
+            .checked_mul(lanes - 1)
+            .and_then(|o| o.checked_add(lanes))
+            .is_some_and(|end| end <= len)
+}
+
 /// Rows `j < rows` of a transposed block (`block`, one vector per row) stored to `dst`: lanes
 /// `0..cols` of row `j` at `dst[j · stride..]`, where they fit ([`Simd::transpose_block_to`]).
 #[inline(always)]

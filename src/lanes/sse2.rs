@@ -269,6 +269,15 @@ impl Simd for Sse2 {
         let p = src.as_ptr();
         let row = |o: usize| F32x4(sse!(_mm_loadu_ps(p.add(o))));
         let block = self.transpose4([row(0), row(4), row(8), row(12)]);
+        if super::whole_block_fits(dst.len(), stride, rows, cols, 4) {
+            let p = dst.as_mut_ptr();
+            for (j, v) in block.iter().enumerate() {
+                // Row `j < 4` is floats `j·stride..j·stride + 4`, inside `dst` (checked:
+                // `3·stride + 4 ≤ dst.len()`); `storeu` has no alignment requirement.
+                sse!(_mm_storeu_ps(p.add(j * stride), v.0));
+            }
+            return;
+        }
         for (j, v) in block.into_iter().enumerate().take(rows) {
             let at = j * stride;
             // Lanes `0..cols` of the row, where it fits (`store` writes only what `d` holds).
