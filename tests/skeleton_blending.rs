@@ -8,7 +8,7 @@ use common::soa::{LENGTHS, Rng, Soa, assert_bit_identical, every_backend, every_
 use proptest::prelude::*;
 use quatlanes::reference::Quat;
 use quatlanes::skeleton::{BlendLayer, BlendingJob};
-use quatlanes::{Backend, Error, Kernels, Trs, TrsMut};
+use quatlanes::{Backend, Error, Kernels, Mode, Trs, TrsMut};
 
 fn trs(p: &Soa<10>) -> Trs<'_> {
     let [a, b, c, d, e, f, g, h, i, j] = p.c.each_ref().map(|v| v.as_slice());
@@ -408,6 +408,31 @@ fn below_the_threshold_the_rest_pose_fills_in() {
             1e-6,
             &format!("{k:?}"),
         );
+    }
+}
+
+#[test]
+fn the_rest_pose_reaches_only_the_joints_below_the_threshold() {
+    // Joint weights 1, 0.05 and 0 against threshold 0.1, over a rest pose of NaNs: the rest
+    // pose is read (joint weights), reaches joints 1 and 2, and stays out of joint 0, whose
+    // −0 components stay −0 (adding 0·rest would have made them +0, or NaN here).
+    let mut a = Layer::new(&[row([-0.0, 2.0, -0.0], [-0.0, 0.0, -0.0, 1.0], [1.0; 3]); 3], 1.0);
+    a.joint_weights = Some(vec![1.0, 0.05, 0.0]);
+    let rest = Soa::from_rows(&[[f32::NAN; 10]; 3]);
+    let want = row([-0.0, 2.0, -0.0], [-0.0, 0.0, -0.0, 1.0], [1.0; 3]);
+    for k in every_backend_and_mode() {
+        let g = blend(k, std::slice::from_ref(&a), &[], &rest, 0.1);
+        if k.precision() == Mode::Deterministic {
+            assert_eq!(g.row(0).map(f32::to_bits), want.map(f32::to_bits), "{k:?}");
+        } else {
+            // The fast mode's reciprocal estimates: within 1e-6, the zeros' signs kept.
+            for (g, w) in g.row(0).into_iter().zip(want) {
+                assert!((g - w).abs() <= 1e-6 && g.is_sign_negative() == w.is_sign_negative());
+            }
+        }
+        for j in [1, 2] {
+            assert!(g.row(j).iter().all(|x| x.is_nan()), "joint {j} on {k:?}: {:?}", g.row(j));
+        }
     }
 }
 

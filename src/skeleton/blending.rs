@@ -51,9 +51,10 @@ impl<'a> BlendLayer<'a> {
 ///
 /// Numeric behaviour: poses are used as given (layer rotations need not be unit, the blend is
 /// normalised); a layer of non-zero weight is read for every joint, so a NaN or infinity in
-/// its pose reaches the joint even where its joint weight is 0; the rest pose is read only
-/// when some joint needs it (some layer has joint weights, or the layer weights sum to less
-/// than `threshold`). Error against the f64 reference of the same formula: ≤ 1e-6 absolute
+/// its pose reaches the joint even where its joint weight is 0; the rest pose reaches only
+/// the joints where `W < threshold` (`r > 0`; elsewhere it is not added at all, so its NaNs
+/// stay out and a −0 of the layers' sum stays −0), and is read only when some joint needs it
+/// (some layer has joint weights, or the layer weights sum to less than `threshold`). Error against the f64 reference of the same formula: ≤ 1e-6 absolute
 /// per rotation component and ≤ 4 ulp relative to the largest weighted term for translation
 /// and scale, both modes.
 ///
@@ -319,7 +320,9 @@ pub(super) struct BlendChunk<'a, L> {
     pub(super) layers: &'a [L],
     pub(super) additive: &'a [BlendLayer<'a>],
     pub(super) threshold: f32,
-    /// Whether the rest pose takes part (see [`run`]): a decision for the whole job.
+    /// Whether the rest pose takes part (see [`run`]): a decision for the whole job, or for
+    /// one character of a crowd frame (whose weights are the same for all its joints). Where
+    /// it does, it joins only the joints whose layers' weight is below the threshold.
     pub(super) rest_needed: bool,
 }
 
@@ -355,7 +358,15 @@ impl<L: LayerSource> BlendChunk<'_, L> {
                 }
                 let r = if self.rest_needed { Some(rest.load(s, j, len)) } else { None };
                 if let Some(r) = r {
-                    accumulate_rotation::<S::V, P>(&mut q, r, (denom - total) * inv);
+                    // Only where the layers' weight is below the threshold: elsewhere the
+                    // rest pose's weight is 0, and adding `±0·q_rest` would only turn a −0
+                    // into +0 (and carry a NaN of the rest pose).
+                    let below = total.lt(s.splat(self.threshold));
+                    let mut with_rest = q;
+                    accumulate_rotation::<S::V, P>(&mut with_rest, r, (denom - total) * inv);
+                    for (c, w) in q.iter_mut().zip(with_rest) {
+                        *c = S::V::select(below, w, *c);
+                    }
                 }
                 let k = P::rsqrt(quat_dot(q, q));
                 for c in q.iter_mut() {
@@ -410,11 +421,12 @@ impl<L: LayerSource> BlendChunk<'_, L> {
                     first = false;
                 }
                 if self.rest_needed {
+                    // As for the rotations: the rest pose's share only below the threshold.
                     let r = rest.load(s, j, len);
                     let w = (denom - total) * inv;
-                    let none = total.le(zero);
+                    let (none, below) = (total.le(zero), total.lt(s.splat(self.threshold)));
                     for (p, r) in p.iter_mut().zip(r) {
-                        *p = S::V::select(none, r, P::mul_add(r, w, *p));
+                        *p = S::V::select(none, r, S::V::select(below, P::mul_add(r, w, *p), *p));
                     }
                 }
                 p

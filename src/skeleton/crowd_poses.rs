@@ -103,12 +103,17 @@ impl CrowdPoses<'_> {
                     let seg = segments.get(ch).copied().unwrap_or_default();
                     *source = CrowdLayer::new(l, c, seg, rotation);
                 }
-                // Every layer has per-character weights, so the rest pose takes part.
+                // The rest pose takes part where the character's weights, summed as the
+                // blend's lanes sum them (a weight not > 0 counts as 0), stay below the
+                // threshold: the same for all its joints.
+                let layers_of = sources.get(..layers.len()).unwrap_or_default();
+                let total = layers_of.iter().map(|l| if l.weight > 0.0 { l.weight } else { 0.0 });
+                let reached = total.reduce(|t, w| t + w).is_some_and(|t| t >= threshold);
                 let blend = BlendChunk {
-                    layers: sources.get(..layers.len()).unwrap_or_default(),
+                    layers: layers_of,
                     additive: &[],
                     threshold,
-                    rest_needed: true,
+                    rest_needed: !reached,
                 };
                 // Row `ch` of joint chunk `j`'s block: floats `(j + ch) · LANES` on.
                 let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = &mut stage;
