@@ -369,8 +369,10 @@ pub(crate) fn map<S: Simd, const I: usize, const O: usize>(
     let mut i = 0;
     // Plain loops rather than closures: a closure body is compiled without the backend's
     // target features, and its intrinsics would then not be inlined.
-    let mut v = [s.splat(0.0); I];
     while i + lanes <= n {
+        // A fresh array each time: one kept across the loop and the tail stayed in memory,
+        // every load stored to the stack (SSE2 `transform_points_mat4`: 19 stores per chunk).
+        let mut v = [s.splat(0.0); I];
         for (v, x) in v.iter_mut().zip(inputs.iter()) {
             // SAFETY: `i + lanes <= n` and every stream holds at least `n` values.
             *v = s.load(unsafe { x.get_unchecked(i..i + lanes) });
@@ -383,6 +385,7 @@ pub(crate) fn map<S: Simd, const I: usize, const O: usize>(
         i += lanes;
     }
     if i < n {
+        let mut v = [s.splat(0.0); I];
         for (v, x) in v.iter_mut().zip(inputs.iter()) {
             // SAFETY: `i < n`, and every stream holds at least `n` values.
             *v = s.load_partial(unsafe { x.get_unchecked(i..n) });
@@ -408,9 +411,10 @@ pub(crate) fn map_flagged<S: Simd, const I: usize, const O: usize>(
     let n = shortest(&inputs, &outputs).min(flags.len());
     let lanes = S::LANES;
     let mut i = 0;
-    let mut v = [s.splat(0.0); I];
     while i < n {
         let end = if i + lanes <= n { i + lanes } else { n };
+        // A fresh array each time, as in `map`.
+        let mut v = [s.splat(0.0); I];
         for (v, x) in v.iter_mut().zip(inputs.iter()) {
             // SAFETY: `i < end <= n`, and every stream holds at least `n` values.
             let x = unsafe { x.get_unchecked(i..end) };

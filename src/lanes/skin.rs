@@ -185,11 +185,12 @@ pub(crate) fn map_skin<S: Simd, const K: usize, const I: usize, const O: usize>(
     let lanes = S::LANES;
     let mut j: [&[u16]; K] = [&[]; K];
     let mut w: [&[f32]; K] = [&[]; K];
-    let mut v = [s.splat(0.0); I];
     let mut i = 0;
     while i < n {
         let end = if n - i >= lanes { i + lanes } else { n };
         let full = end - i == lanes;
+        // A fresh array each time, as in `lanes::map`.
+        let mut v = [s.splat(0.0); I];
         for (d, x) in j.iter_mut().zip(joints) {
             // SAFETY: `i < end <= n`, and every stream holds at least `n` values.
             *d = unsafe { x.get_unchecked(i..end) };
