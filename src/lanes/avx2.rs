@@ -284,6 +284,39 @@ impl Simd for Avx2 {
         }
     }
     #[inline(always)]
+    fn store_records(
+        self,
+        m: &[F32x8; 12],
+        out: &mut [PaletteMatrix],
+        at: usize,
+        step: usize,
+        len: usize,
+        stream: bool,
+    ) {
+        let z = avx!(_mm256_setzero_ps());
+        // Destructured, not `array::map`, whose closure calls can stay out of line.
+        let [a, b, c, d, e, f, g, h, i, j, k, l] = *m;
+        let [a, b, c, d, e, f, g, h, i, j, k, l] =
+            [a.0, b.0, c.0, d.0, e.0, f.0, g.0, h.0, i.0, j.0, k.0, l.0];
+        // Entries 0..8 and 8..16 of each lane's record.
+        let lo = skin::transpose_8x8([a, b, c, d, e, f, g, h]);
+        let hi = skin::transpose_8x8([i, j, k, l, z, z, z, z]);
+        for (n, (x, y)) in lo.iter().zip(&hi).enumerate().take(len) {
+            if let Some(r) = super::record_index(at, step, n).and_then(|i| out.get_mut(i)) {
+                let p = r.0.as_mut_ptr();
+                // `PaletteMatrix` is `align(64)`: both halves are 32-byte aligned, as the
+                // aligned store and `stream_ps` require; `p` covers 16 floats.
+                if stream {
+                    avx!(_mm256_stream_ps(p, x.0));
+                    avx!(_mm256_stream_ps(p.add(8), y.0));
+                } else {
+                    avx!(_mm256_store_ps(p, x.0));
+                    avx!(_mm256_store_ps(p.add(8), y.0));
+                }
+            }
+        }
+    }
+    #[inline(always)]
     fn store_record_streaming(self, rec: &PaletteMatrix, dst: &mut PaletteMatrix) {
         let (src, out) = (rec.0.as_ptr(), dst.0.as_mut_ptr());
         // `PaletteMatrix` is `align(64)`, so both halves are 32-byte aligned as `stream_ps`

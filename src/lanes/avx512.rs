@@ -310,6 +310,35 @@ impl Simd for Avx512 {
         }
     }
     #[inline(always)]
+    fn store_records(
+        self,
+        m: &[F32x16; 12],
+        out: &mut [PaletteMatrix],
+        at: usize,
+        step: usize,
+        len: usize,
+        stream: bool,
+    ) {
+        let z = avx512!(_mm512_setzero_ps());
+        // Destructured, not `array::map`, whose closure calls can stay out of line.
+        let [a, b, c, d, e, f, g, h, i, j, k, l] = *m;
+        let [a, b, c, d, e, f, g, h, i, j, k, l] =
+            [a.0, b.0, c.0, d.0, e.0, f.0, g.0, h.0, i.0, j.0, k.0, l.0];
+        let records = skin::transpose_16x16([a, b, c, d, e, f, g, h, i, j, k, l, z, z, z, z]);
+        for (n, v) in records.iter().enumerate().take(len) {
+            if let Some(r) = super::record_index(at, step, n).and_then(|x| out.get_mut(x)) {
+                let p = r.0.as_mut_ptr();
+                // `PaletteMatrix` is `align(64)` and 16 floats: the aligned store's and
+                // `stream_ps`' requirement.
+                if stream {
+                    avx512!(_mm512_stream_ps(p, *v))
+                } else {
+                    avx512!(_mm512_store_ps(p, *v))
+                }
+            }
+        }
+    }
+    #[inline(always)]
     fn store_record_streaming(self, rec: &PaletteMatrix, dst: &mut PaletteMatrix) {
         // `PaletteMatrix` is `align(64)`, the alignment `stream_ps` requires.
         avx512!(_mm512_stream_ps(dst.0.as_mut_ptr(), _mm512_loadu_ps(rec.0.as_ptr())))

@@ -244,6 +244,31 @@ pub(crate) trait Simd: Copy {
         hierarchy::chain_affines::<P>(models, parents, from, to)
     }
 
+    /// Lane `l < len` (`len ≤ LANES`) of the twelve entries `m` as a palette record (entry
+    /// `c` of the record is lane `l` of `m[c]`, the spare entries 12..16 zero), written to
+    /// `out[at + l · step]`; records outside `out` are skipped. With `stream`, through
+    /// [`store_record_streaming`](Simd::store_record_streaming) (the caller fences). SSE2,
+    /// AVX2 and AVX-512 transpose in registers and store the records from there; this
+    /// default stages the entries and transposes them through memory.
+    #[inline(always)]
+    fn store_records(
+        self,
+        m: &[Self::V; 12],
+        out: &mut [PaletteMatrix],
+        at: usize,
+        step: usize,
+        len: usize,
+        stream: bool,
+    ) {
+        let records = staged_records(self, m);
+        for l in 0..len.min(Self::LANES) {
+            let rec = records.get(l);
+            if let Some(r) = record_index(at, step, l).and_then(|i| out.get_mut(i)) {
+                if stream { self.store_record_streaming(&rec, r) } else { *r = rec }
+            }
+        }
+    }
+
     /// Writes `rec` to `dst`: on SSE2, AVX2 and AVX-512 with non-temporal stores, which
     /// write the whole 64-byte line without reading it first, for large outputs written
     /// once and read later (a crowd's palette, megabytes scattered a record at a time); a
@@ -308,6 +333,57 @@ fn transpose_block_to_through_tile<S: Simd>(
         |row| s.load(row),
     );
     store_block_rows(s, rows_of_tile, dst, stride, rows, cols);
+}
+
+/// `at + l · step`, the index of lane `l`'s record ([`Simd::store_records`]), if it does not
+/// overflow.
+#[inline(always)]
+fn record_index(at: usize, step: usize, l: usize) -> Option<usize> {
+    step.checked_mul(l)?.checked_add(at)
+}
+
+/// A chunk's records staged for [`Simd::store_records`]' default: the entries as rows of a
+/// `16 × LANES` block (entry `c` of every lane in row `c`), whose `LANES × LANES` sub-blocks
+/// [`Simd::transpose_block`] turns into runs of record entries (copying lane by lane would
+/// compile to gathers that wait for the stores just made).
+struct StagedRecords {
+    /// Sub-block `b` (entries `b·l..b·l + l`, `l` lanes) transposed: lane `i`'s run of them
+    /// at `b·l² + i·l`.
+    runs: [f32; 16 * MAX_LANES],
+    lanes: usize,
+}
+
+#[inline(always)]
+fn staged_records<S: Simd>(s: S, m: &[S::V; 12]) -> StagedRecords {
+    let l = S::LANES;
+    let block = l * l;
+    let mut rows = [0.0f32; 16 * MAX_LANES];
+    for (c, v) in m.iter().enumerate() {
+        s.store(*v, rows.get_mut(c * l..).unwrap_or_default());
+    }
+    let mut runs = [0.0f32; 16 * MAX_LANES];
+    for b in 0..16 / l {
+        let src = rows.get(b * block..(b + 1) * block).unwrap_or_default();
+        s.transpose_block(src, runs.get_mut(b * block..).unwrap_or_default());
+    }
+    StagedRecords { runs, lanes: l }
+}
+
+impl StagedRecords {
+    /// Lane `i`'s record (`i < LANES`).
+    #[inline(always)]
+    fn get(&self, i: usize) -> PaletteMatrix {
+        let l = self.lanes.max(1);
+        let mut rec = [0.0f32; 16];
+        // Whole runs copied at once: vector moves, not a float at a time.
+        for (b, d) in rec.chunks_exact_mut(l).enumerate() {
+            let at = b * l * l + i * l;
+            if let Some(x) = self.runs.get(at..at + l) {
+                d.copy_from_slice(x);
+            }
+        }
+        PaletteMatrix(rec)
+    }
 }
 
 /// Whether a whole `lanes × lanes` block stored at `dst[0..]` with rows `stride` apart fits

@@ -287,6 +287,41 @@ impl Simd for Sse2 {
         }
     }
     #[inline(always)]
+    fn store_records(
+        self,
+        m: &[F32x4; 12],
+        out: &mut [PaletteMatrix],
+        at: usize,
+        step: usize,
+        len: usize,
+        stream: bool,
+    ) {
+        let z = F32x4(sse!(_mm_setzero_ps()));
+        let [a, b, c, d, e, f, g, h, i, j, k, l] = *m;
+        // Entries 0..4, 4..8 and 8..12 of each lane's record; 12..16 are zero.
+        let (t0, t1, t2) = (
+            self.transpose4([a, b, c, d]),
+            self.transpose4([e, f, g, h]),
+            self.transpose4([i, j, k, l]),
+        );
+        let lanes = t0.into_iter().zip(t1).zip(t2).take(len);
+        for (n, ((x, y), w)) in lanes.enumerate() {
+            if let Some(r) = super::record_index(at, step, n).and_then(|x| out.get_mut(x)) {
+                let p = r.0.as_mut_ptr();
+                let quarters = [x, y, w, z];
+                for (q, v) in quarters.into_iter().enumerate() {
+                    // `PaletteMatrix` is `align(64)`: each quarter is 16-byte aligned, as the
+                    // aligned store and `stream_ps` require; `p` covers 16 floats.
+                    if stream {
+                        sse!(_mm_stream_ps(p.add(4 * q), v.0))
+                    } else {
+                        sse!(_mm_store_ps(p.add(4 * q), v.0))
+                    }
+                }
+            }
+        }
+    }
+    #[inline(always)]
     fn store_record_streaming(self, rec: &PaletteMatrix, dst: &mut PaletteMatrix) {
         let (src, out) = (rec.0.as_ptr(), dst.0.as_mut_ptr());
         for i in 0..4 {

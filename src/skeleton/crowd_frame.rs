@@ -8,7 +8,6 @@
 //! are written and read again while still in cache, and only the palette leaves it.
 
 use super::crowd_poses::{CrowdPoses, MAX_LAYERS, staging_stride};
-use super::palette::Records;
 use super::{Clip, CrowdLocalToModelJob, LinearRotation, PaletteMatrix, Skeleton, Wrap};
 use crate::dispatch::Kernel;
 use crate::kernels::algebra::affine_mul;
@@ -361,16 +360,9 @@ impl Kernel for PaletteChunk<'_, '_> {
                 let len = lanes.min(width - c);
                 let at = j * width + c;
                 let m = models.load(s, at, len);
-                let records = Records::new(s, &affine_mul::<S::V, P>(m, ib));
-                for l in 0..len {
-                    if let Some(r) = palette.get_mut((first + c + l) * joints + j) {
-                        if stream {
-                            s.store_record_streaming(&records.get(l), r);
-                        } else {
-                            *r = records.get(l);
-                        }
-                    }
-                }
+                let m = affine_mul::<S::V, P>(m, ib);
+                // Lane `l`'s record is `palette[(first + c + l) · joints + j]`.
+                s.store_records(&m, palette, (first + c) * joints + j, joints, len, stream);
                 c += len;
             }
         }

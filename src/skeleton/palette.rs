@@ -24,7 +24,7 @@
 
 use crate::dispatch::Kernel;
 use crate::kernels::algebra::{affine_mul, cross};
-use crate::lanes::{MAX_LANES, Precision, Simd, Vector};
+use crate::lanes::{Precision, Simd, Vector};
 use crate::soa::{Affines, expect_len};
 use crate::{Error, Kernels};
 
@@ -168,10 +168,10 @@ impl Kernel for PaletteKernel<'_> {
                 *v = s.load(x.get(i..end).unwrap_or_default());
             }
             let m = affine_mul::<S::V, P>(a, b);
-            store_records(s, &m, palette.get_mut(i..end).unwrap_or_default());
+            s.store_records(&m, palette, i, 1, end - i, false);
             if let Some(np) = normal_palette.as_deref_mut() {
                 let nm = normal_matrix::<S::V, P>(&m);
-                store_records(s, &nm, np.get_mut(i..end).unwrap_or_default());
+                s.store_records(&nm, np, i, 1, end - i, false);
             }
             i = end;
         }
@@ -204,61 +204,4 @@ fn normal_matrix<V: Vector, P: Precision>(m: &[V; 12]) -> [V; 12] {
         o,
         o,
     ]
-}
-
-/// Writes lane `l` of the 12 entries to `out[l]` (as many records as `out` has, at most one
-/// chunk), spare entries zero.
-#[inline(always)]
-fn store_records<S: Simd>(s: S, m: &[S::V; 12], out: &mut [PaletteMatrix]) {
-    let records = Records::new(s, m);
-    for (i, r) in out.iter_mut().take(S::LANES).enumerate() {
-        *r = records.get(i);
-    }
-}
-
-/// One chunk's lanes as palette records (the 12 entries, spare entries zero).
-///
-/// The entries are staged as rows of a `16 × LANES` block (entry `c` of every lane in row
-/// `c`), whose `LANES × LANES` sub-blocks [`Simd::transpose_block`] turns into runs of
-/// record entries: register shuffles on the wide backends, where copying lane by lane
-/// compiles to gathers that wait for the stores just made.
-pub(super) struct Records {
-    /// Sub-block `b` (entries `b·l..b·l + l`, `l` lanes) transposed: lane `i`'s run of them
-    /// at `b·l² + i·l`.
-    runs: [f32; 16 * MAX_LANES],
-    lanes: usize,
-}
-
-impl Records {
-    /// The records of `m`'s lanes.
-    #[inline(always)]
-    pub(super) fn new<S: Simd>(s: S, m: &[S::V; 12]) -> Self {
-        let l = S::LANES;
-        let block = l * l;
-        let mut rows = [0.0f32; 16 * MAX_LANES];
-        for (c, v) in m.iter().enumerate() {
-            s.store(*v, rows.get_mut(c * l..).unwrap_or_default());
-        }
-        let mut runs = [0.0f32; 16 * MAX_LANES];
-        for b in 0..16 / l {
-            let src = rows.get(b * block..(b + 1) * block).unwrap_or_default();
-            s.transpose_block(src, runs.get_mut(b * block..).unwrap_or_default());
-        }
-        Records { runs, lanes: l }
-    }
-
-    /// Lane `i`'s record (`i < LANES`).
-    #[inline(always)]
-    pub(super) fn get(&self, i: usize) -> PaletteMatrix {
-        let l = self.lanes.max(1);
-        let mut rec = [0.0f32; 16];
-        // Whole runs copied at once: vector moves, not a float at a time.
-        for (b, d) in rec.chunks_exact_mut(l).enumerate() {
-            let at = b * l * l + i * l;
-            if let Some(x) = self.runs.get(at..at + l) {
-                d.copy_from_slice(x);
-            }
-        }
-        PaletteMatrix(rec)
-    }
 }
