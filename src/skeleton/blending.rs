@@ -54,9 +54,9 @@ impl<'a> BlendLayer<'a> {
 /// its pose reaches the joint even where its joint weight is 0; the rest pose reaches only
 /// the joints where `W < threshold` (`r > 0`; elsewhere it is not added at all, so its NaNs
 /// stay out and a −0 of the layers' sum stays −0), and is read only when some joint needs it
-/// (some layer has joint weights, or the layer weights sum to less than `threshold`). Error against the f64 reference of the same formula: ≤ 1e-6 absolute
-/// per rotation component and ≤ 4 ulp relative to the largest weighted term for translation
-/// and scale, both modes.
+/// (some layer has joint weights, or the layer weights sum to less than `threshold`). Error
+/// against the f64 reference of the same formula: ≤ 1e-6 absolute per rotation component
+/// and ≤ 4 ulp relative to the largest weighted term for translation and scale, both modes.
 ///
 /// # Errors (from [`validate`](Self::validate), before anything is written)
 /// - [`Error::LengthMismatch`] if `output`, a layer's `pose` or a layer's `joint_weights`
