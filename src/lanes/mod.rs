@@ -389,6 +389,7 @@ impl StagedRecords {
 /// Whether a whole `lanes × lanes` block stored at `dst[0..]` with rows `stride` apart fits
 /// in `dst.len()` floats: every row of it stored, each in full (the register backends then
 /// store the rows without a check per row).
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn whole_block_fits(len: usize, stride: usize, rows: usize, cols: usize, lanes: usize) -> bool {
     rows == lanes

@@ -216,6 +216,15 @@ pub(crate) fn map_skin<S: Simd, const K: usize, const I: usize, const O: usize>(
 
 /// A four-lane backend's 4×4 transpose in registers (SSE2, NEON, simd128), for the record
 /// forms of the skinning primitives below.
+// Used by the four-lane backends only (SSE2, NEON, simd128): dead where none is built.
+#[cfg_attr(
+    not(any(
+        target_arch = "x86_64",
+        target_arch = "aarch64",
+        all(target_arch = "wasm32", target_feature = "simd128")
+    )),
+    allow(dead_code)
+)]
 pub(super) trait Transpose4: Simd {
     /// Rows `r[i]` (lane `i`'s four values) to columns: lane `i` of output `c` is `r[i]`'s
     /// lane `c`.
@@ -223,6 +232,14 @@ pub(super) trait Transpose4: Simd {
 }
 
 /// Each slot's first `N` values in place, if every slot holds `N` (a whole chunk).
+#[cfg_attr(
+    not(any(
+        target_arch = "x86_64",
+        target_arch = "aarch64",
+        all(target_arch = "wasm32", target_feature = "simd128")
+    )),
+    allow(dead_code)
+)]
 #[inline(always)]
 fn whole_chunk<'a, T, const N: usize, const K: usize>(
     src: &[&'a [T]; K],
@@ -237,6 +254,14 @@ fn whole_chunk<'a, T, const N: usize, const K: usize>(
 
 /// Zero-padded copies of each slot's values, for the last, partial chunk (lanes without an
 /// index read joint 0, lanes without a weight get 0). Only that chunk pays for the fill.
+#[cfg_attr(
+    not(any(
+        target_arch = "x86_64",
+        target_arch = "aarch64",
+        all(target_arch = "wasm32", target_feature = "simd128")
+    )),
+    allow(dead_code)
+)]
 #[inline(always)]
 fn staged_chunk<T: Copy + Default, const N: usize, const K: usize>(src: &[&[T]; K]) -> [[T; N]; K] {
     let mut out = [[T::default(); N]; K];
@@ -251,6 +276,14 @@ fn staged_chunk<T: Copy + Default, const N: usize, const K: usize>(src: &[&[T]; 
 /// lane sees is the lane-by-lane form's, so the bits are the same. The lane-by-lane form
 /// wrote each lane's floats to a buffer and loaded them back as vectors: narrow stores under
 /// a wide load, which cannot forward, made SSE2 skinning slower than scalar.
+#[cfg_attr(
+    not(any(
+        target_arch = "x86_64",
+        target_arch = "aarch64",
+        all(target_arch = "wasm32", target_feature = "simd128")
+    )),
+    allow(dead_code)
+)]
 #[inline(always)]
 pub(super) fn blend_matrices_records4<S: Transpose4, P: Precision, const K: usize>(
     s: S,
@@ -269,6 +302,14 @@ pub(super) fn blend_matrices_records4<S: Transpose4, P: Precision, const K: usiz
 }
 
 /// The blend of four lanes' records (`last`: the palette's last index).
+#[cfg_attr(
+    not(any(
+        target_arch = "x86_64",
+        target_arch = "aarch64",
+        all(target_arch = "wasm32", target_feature = "simd128")
+    )),
+    allow(dead_code)
+)]
 #[inline(always)]
 fn blend_records4<S: Transpose4, P: Precision, const K: usize>(
     s: S,
@@ -300,6 +341,14 @@ fn blend_records4<S: Transpose4, P: Precision, const K: usize>(
 
 /// [`Simd::gather_dual_quats`] on a four-lane backend: each lane's record in two vectors,
 /// then two 4×4 transposes.
+#[cfg_attr(
+    not(any(
+        target_arch = "x86_64",
+        target_arch = "aarch64",
+        all(target_arch = "wasm32", target_feature = "simd128")
+    )),
+    allow(dead_code)
+)]
 #[inline(always)]
 pub(super) fn gather_dual_quats_records4<S: Transpose4>(
     s: S,
