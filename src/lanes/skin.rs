@@ -214,166 +214,137 @@ pub(crate) fn map_skin<S: Simd, const K: usize, const I: usize, const O: usize>(
     }
 }
 
-/// A four-lane backend's 4×4 transpose in registers (SSE2, NEON, simd128), for the record
-/// forms of the skinning primitives below.
-// Used by the four-lane backends only (SSE2, NEON, simd128): dead where none is built.
-#[cfg_attr(
-    not(any(
-        target_arch = "x86_64",
-        target_arch = "aarch64",
-        all(target_arch = "wasm32", target_feature = "simd128")
-    )),
-    allow(dead_code)
-)]
-pub(super) trait Transpose4: Simd {
-    /// Rows `r[i]` (lane `i`'s four values) to columns: lane `i` of output `c` is `r[i]`'s
-    /// lane `c`.
-    fn transpose4(self, r: [Self::V; 4]) -> [Self::V; 4];
-}
+#[cfg(any(
+    target_arch = "x86_64",
+    target_arch = "aarch64",
+    all(target_arch = "wasm32", target_feature = "simd128")
+))]
+pub(super) use records4::{Transpose4, blend_matrices_records4, gather_dual_quats_records4};
 
-/// Each slot's first `N` values in place, if every slot holds `N` (a whole chunk).
-#[cfg_attr(
-    not(any(
-        target_arch = "x86_64",
-        target_arch = "aarch64",
-        all(target_arch = "wasm32", target_feature = "simd128")
-    )),
-    allow(dead_code)
-)]
-#[inline(always)]
-fn whole_chunk<'a, T, const N: usize, const K: usize>(
-    src: &[&'a [T]; K],
-) -> Option<[&'a [T; N]; K]> {
-    let first = src.first()?.first_chunk::<N>()?;
-    let mut out = [first; K];
-    for (o, x) in out.iter_mut().zip(src) {
-        *o = x.first_chunk::<N>()?;
+/// The record forms of the skinning primitives for the four-lane backends (SSE2, NEON,
+/// simd128): built only where one of them is.
+#[cfg(any(
+    target_arch = "x86_64",
+    target_arch = "aarch64",
+    all(target_arch = "wasm32", target_feature = "simd128")
+))]
+mod records4 {
+    use super::{PaletteDualQuat, PaletteMatrix, Precision, Simd};
+
+    /// A four-lane backend's 4×4 transpose in registers (SSE2, NEON, simd128), for the record
+    /// forms of the skinning primitives below.
+    pub(in crate::lanes) trait Transpose4: Simd {
+        /// Rows `r[i]` (lane `i`'s four values) to columns: lane `i` of output `c` is `r[i]`'s
+        /// lane `c`.
+        fn transpose4(self, r: [Self::V; 4]) -> [Self::V; 4];
     }
-    Some(out)
-}
 
-/// Zero-padded copies of each slot's values, for the last, partial chunk (lanes without an
-/// index read joint 0, lanes without a weight get 0). Only that chunk pays for the fill.
-#[cfg_attr(
-    not(any(
-        target_arch = "x86_64",
-        target_arch = "aarch64",
-        all(target_arch = "wasm32", target_feature = "simd128")
-    )),
-    allow(dead_code)
-)]
-#[inline(always)]
-fn staged_chunk<T: Copy + Default, const N: usize, const K: usize>(src: &[&[T]; K]) -> [[T; N]; K] {
-    let mut out = [[T::default(); N]; K];
-    for (d, x) in out.iter_mut().zip(src) {
-        d.iter_mut().zip(x.iter()).for_each(|(d, x)| *d = *x);
+    /// Each slot's first `N` values in place, if every slot holds `N` (a whole chunk).
+    #[inline(always)]
+    fn whole_chunk<'a, T, const N: usize, const K: usize>(
+        src: &[&'a [T]; K],
+    ) -> Option<[&'a [T; N]; K]> {
+        let first = src.first()?.first_chunk::<N>()?;
+        let mut out = [first; K];
+        for (o, x) in out.iter_mut().zip(src) {
+            *o = x.first_chunk::<N>()?;
+        }
+        Some(out)
     }
-    out
-}
 
-/// [`Simd::blend_matrices`] on a four-lane backend: each lane's record (entries 0..12)
-/// blended in three vectors in slot order, then three 4×4 transposes. Every operation a
-/// lane sees is the lane-by-lane form's, so the bits are the same. The lane-by-lane form
-/// wrote each lane's floats to a buffer and loaded them back as vectors: narrow stores under
-/// a wide load, which cannot forward, made SSE2 skinning slower than scalar.
-#[cfg_attr(
-    not(any(
-        target_arch = "x86_64",
-        target_arch = "aarch64",
-        all(target_arch = "wasm32", target_feature = "simd128")
-    )),
-    allow(dead_code)
-)]
-#[inline(always)]
-pub(super) fn blend_matrices_records4<S: Transpose4, P: Precision, const K: usize>(
-    s: S,
-    palette: &[PaletteMatrix],
-    joints: &[&[u16]; K],
-    weights: &[&[f32]; K],
-) -> [S::V; 12] {
-    let Some(last) = palette.len().checked_sub(1) else {
-        return [s.splat(0.0); 12];
-    };
-    if let (Some(j), Some(w)) = (whole_chunk(joints), whole_chunk(weights)) {
-        return blend_records4::<S, P, K>(s, palette, last, &j, &w);
+    /// Zero-padded copies of each slot's values, for the last, partial chunk (lanes without an
+    /// index read joint 0, lanes without a weight get 0). Only that chunk pays for the fill.
+    #[inline(always)]
+    fn staged_chunk<T: Copy + Default, const N: usize, const K: usize>(
+        src: &[&[T]; K],
+    ) -> [[T; N]; K] {
+        let mut out = [[T::default(); N]; K];
+        for (d, x) in out.iter_mut().zip(src) {
+            d.iter_mut().zip(x.iter()).for_each(|(d, x)| *d = *x);
+        }
+        out
     }
-    let (j, w) = (staged_chunk(joints), staged_chunk(weights));
-    blend_records4::<S, P, K>(s, palette, last, &j.each_ref(), &w.each_ref())
-}
 
-/// The blend of four lanes' records (`last`: the palette's last index).
-#[cfg_attr(
-    not(any(
-        target_arch = "x86_64",
-        target_arch = "aarch64",
-        all(target_arch = "wasm32", target_feature = "simd128")
-    )),
-    allow(dead_code)
-)]
-#[inline(always)]
-fn blend_records4<S: Transpose4, P: Precision, const K: usize>(
-    s: S,
-    palette: &[PaletteMatrix],
-    last: usize,
-    j: &[&[u16; 4]; K],
-    w: &[&[f32; 4]; K],
-) -> [S::V; 12] {
-    // Lane `v`'s record, written out per lane so that every index is a constant.
-    let lane = |v: usize| {
-        let mut acc = [s.splat(0.0); 3];
-        for (k, (j, w)) in j.iter().zip(w).enumerate() {
-            let (Some(&j), Some(&w)) = (j.get(v), w.get(v)) else { continue };
-            let Some(r) = palette.get(usize::from(j).min(last)) else { continue };
-            let w = s.splat(w);
-            for (a, m) in acc.iter_mut().zip(r.0.chunks_exact(4)) {
-                let m = s.load(m);
-                *a = if k == 0 { w * m } else { P::mul_add(w, m, *a) };
+    /// [`Simd::blend_matrices`] on a four-lane backend: each lane's record (entries 0..12)
+    /// blended in three vectors in slot order, then three 4×4 transposes. Every operation a
+    /// lane sees is the lane-by-lane form's, so the bits are the same. The lane-by-lane form
+    /// wrote each lane's floats to a buffer and loaded them back as vectors: narrow stores under
+    /// a wide load, which cannot forward, made SSE2 skinning slower than scalar.
+    #[inline(always)]
+    pub(in crate::lanes) fn blend_matrices_records4<S: Transpose4, P: Precision, const K: usize>(
+        s: S,
+        palette: &[PaletteMatrix],
+        joints: &[&[u16]; K],
+        weights: &[&[f32]; K],
+    ) -> [S::V; 12] {
+        let Some(last) = palette.len().checked_sub(1) else {
+            return [s.splat(0.0); 12];
+        };
+        if let (Some(j), Some(w)) = (whole_chunk(joints), whole_chunk(weights)) {
+            return blend_records4::<S, P, K>(s, palette, last, &j, &w);
+        }
+        let (j, w) = (staged_chunk(joints), staged_chunk(weights));
+        blend_records4::<S, P, K>(s, palette, last, &j.each_ref(), &w.each_ref())
+    }
+
+    /// The blend of four lanes' records (`last`: the palette's last index).
+    #[inline(always)]
+    fn blend_records4<S: Transpose4, P: Precision, const K: usize>(
+        s: S,
+        palette: &[PaletteMatrix],
+        last: usize,
+        j: &[&[u16; 4]; K],
+        w: &[&[f32; 4]; K],
+    ) -> [S::V; 12] {
+        // Lane `v`'s record, written out per lane so that every index is a constant.
+        let lane = |v: usize| {
+            let mut acc = [s.splat(0.0); 3];
+            for (k, (j, w)) in j.iter().zip(w).enumerate() {
+                let (Some(&j), Some(&w)) = (j.get(v), w.get(v)) else { continue };
+                let Some(r) = palette.get(usize::from(j).min(last)) else { continue };
+                let w = s.splat(w);
+                for (a, m) in acc.iter_mut().zip(r.0.chunks_exact(4)) {
+                    let m = s.load(m);
+                    *a = if k == 0 { w * m } else { P::mul_add(w, m, *a) };
+                }
             }
-        }
-        acc
-    };
-    let (a, b, c, d) = (lane(0), lane(1), lane(2), lane(3));
-    let [c0, c1, c2, c3] = s.transpose4([a[0], b[0], c[0], d[0]]);
-    let [c4, c5, c6, c7] = s.transpose4([a[1], b[1], c[1], d[1]]);
-    let [c8, c9, c10, c11] = s.transpose4([a[2], b[2], c[2], d[2]]);
-    [c0, c1, c2, c3, c4, c5, c6, c7, c8, c9, c10, c11]
-}
+            acc
+        };
+        let (a, b, c, d) = (lane(0), lane(1), lane(2), lane(3));
+        let [c0, c1, c2, c3] = s.transpose4([a[0], b[0], c[0], d[0]]);
+        let [c4, c5, c6, c7] = s.transpose4([a[1], b[1], c[1], d[1]]);
+        let [c8, c9, c10, c11] = s.transpose4([a[2], b[2], c[2], d[2]]);
+        [c0, c1, c2, c3, c4, c5, c6, c7, c8, c9, c10, c11]
+    }
 
-/// [`Simd::gather_dual_quats`] on a four-lane backend: each lane's record in two vectors,
-/// then two 4×4 transposes.
-#[cfg_attr(
-    not(any(
-        target_arch = "x86_64",
-        target_arch = "aarch64",
-        all(target_arch = "wasm32", target_feature = "simd128")
-    )),
-    allow(dead_code)
-)]
-#[inline(always)]
-pub(super) fn gather_dual_quats_records4<S: Transpose4>(
-    s: S,
-    palette: &[PaletteDualQuat],
-    joints: &[u16],
-) -> [S::V; 8] {
-    let Some(last) = palette.len().checked_sub(1) else {
-        return [s.splat(0.0); 8];
-    };
-    let staged: [[u16; 4]; 1];
-    let j = match joints.first_chunk::<4>() {
-        Some(j) => j,
-        None => {
-            staged = staged_chunk(&[joints]);
-            &staged[0]
-        }
-    };
-    let lane = |v: usize| {
-        let j = j.get(v).map_or(0, |j| usize::from(*j).min(last));
-        let r = palette.get(j).map_or(&[0.0; 8], |r| &r.0);
-        let (real, dual) = r.split_at(4);
-        (s.load(real), s.load(dual))
-    };
-    let (a, b, c, d) = (lane(0), lane(1), lane(2), lane(3));
-    let [c0, c1, c2, c3] = s.transpose4([a.0, b.0, c.0, d.0]);
-    let [c4, c5, c6, c7] = s.transpose4([a.1, b.1, c.1, d.1]);
-    [c0, c1, c2, c3, c4, c5, c6, c7]
+    /// [`Simd::gather_dual_quats`] on a four-lane backend: each lane's record in two vectors,
+    /// then two 4×4 transposes.
+    #[inline(always)]
+    pub(in crate::lanes) fn gather_dual_quats_records4<S: Transpose4>(
+        s: S,
+        palette: &[PaletteDualQuat],
+        joints: &[u16],
+    ) -> [S::V; 8] {
+        let Some(last) = palette.len().checked_sub(1) else {
+            return [s.splat(0.0); 8];
+        };
+        let staged: [[u16; 4]; 1];
+        let j = match joints.first_chunk::<4>() {
+            Some(j) => j,
+            None => {
+                staged = staged_chunk(&[joints]);
+                &staged[0]
+            }
+        };
+        let lane = |v: usize| {
+            let j = j.get(v).map_or(0, |j| usize::from(*j).min(last));
+            let r = palette.get(j).map_or(&[0.0; 8], |r| &r.0);
+            let (real, dual) = r.split_at(4);
+            (s.load(real), s.load(dual))
+        };
+        let (a, b, c, d) = (lane(0), lane(1), lane(2), lane(3));
+        let [c0, c1, c2, c3] = s.transpose4([a.0, b.0, c.0, d.0]);
+        let [c4, c5, c6, c7] = s.transpose4([a.1, b.1, c.1, d.1]);
+        [c0, c1, c2, c3, c4, c5, c6, c7]
+    }
 }

@@ -342,7 +342,8 @@ impl<L: LayerSource> BlendChunk<'_, L> {
         let mut q = match total_weight(s, self.layers, j, len) {
             None => rest.load(s, j, len),
             Some(total) => {
-                let denom = total.max(s.splat(self.threshold));
+                let threshold = s.splat(self.threshold);
+                let denom = total.max(threshold);
                 let inv = P::recip(denom);
                 let mut q = [zero; 4];
                 let mut first = true;
@@ -361,7 +362,7 @@ impl<L: LayerSource> BlendChunk<'_, L> {
                     // Only where the layers' weight is below the threshold: elsewhere the
                     // rest pose's weight is 0, and adding `±0·q_rest` would only turn a −0
                     // into +0 (and carry a NaN of the rest pose).
-                    let below = total.lt(s.splat(self.threshold));
+                    let below = total.lt(threshold);
                     let mut with_rest = q;
                     accumulate_rotation::<S::V, P>(&mut with_rest, r, (denom - total) * inv);
                     for (c, w) in q.iter_mut().zip(with_rest) {
@@ -408,7 +409,8 @@ impl<L: LayerSource> BlendChunk<'_, L> {
         let mut p = match total_weight(s, self.layers, j, len) {
             None => rest.load(s, j, len),
             Some(total) => {
-                let denom = total.max(s.splat(self.threshold));
+                let threshold = s.splat(self.threshold);
+                let denom = total.max(threshold);
                 let inv = P::recip(denom);
                 let mut p = [zero; 6];
                 let mut first = true;
@@ -424,7 +426,7 @@ impl<L: LayerSource> BlendChunk<'_, L> {
                     // As for the rotations: the rest pose's share only below the threshold.
                     let r = rest.load(s, j, len);
                     let w = (denom - total) * inv;
-                    let (none, below) = (total.le(zero), total.lt(s.splat(self.threshold)));
+                    let (none, below) = (total.le(zero), total.lt(threshold));
                     for (p, r) in p.iter_mut().zip(r) {
                         *p = S::V::select(none, r, S::V::select(below, P::mul_add(r, w, *p), *p));
                     }
