@@ -5,7 +5,7 @@ use crate::common;
 use common::soa::{LENGTHS, Rng, Soa, assert_bit_identical, every_backend, every_backend_and_mode};
 use proptest::prelude::*;
 use quatlanes::reference::Quat;
-use quatlanes::{Error, Kernels, Mode};
+use quatlanes::{Backend, Error, Kernels, Mode};
 
 fn quat64(r: [f32; 4]) -> Quat<f64> {
     Quat::from_xyzw(r.map(f64::from))
@@ -251,4 +251,51 @@ fn fast_mode_is_selected_at_the_call_site() {
     let k = Kernels::new();
     assert_eq!(k.precision(), Mode::Deterministic);
     assert_eq!(k.mode(Mode::Fast).precision(), Mode::Fast);
+}
+
+/// The Denormals row's measured value: `(3e-23, 0, 0, 3e-23)` has `|q|² = 2·9e-46`, and each
+/// square rounds to the subnormal 2⁻¹⁴⁹ (≈ 1.4e-45), so the deterministic mode divides by
+/// `√(2·2⁻¹⁴⁹)` and gives 0.566684 instead of 0.707107, the same bits on every backend.
+#[test]
+fn normalize_of_a_subnormal_squared_length_gives_the_measured_value() {
+    let a = Soa::from_rows(&[[3e-23, 0.0, 0.0, 3e-23], [0.0, 3e-23, 0.0, -3e-23]]);
+    let want = 3e-23f32 / (2.0 * f32::from_bits(1)).sqrt();
+    assert!((want - 0.566_684).abs() < 5e-7, "{want}");
+    for k in every_backend() {
+        let [.., norm] = run_all(k, &a, &a);
+        assert_eq!(
+            norm.row(0).map(f32::to_bits),
+            [want, 0.0, 0.0, want].map(f32::to_bits),
+            "{k:?}"
+        );
+        assert_eq!(
+            norm.row(1).map(f32::to_bits),
+            [0.0, want, 0.0, -want].map(f32::to_bits),
+            "{k:?}"
+        );
+    }
+}
+
+/// The fast mode's reciprocal square root on SSE2 and AVX2 is the hardware estimate, which
+/// takes a subnormal argument as 0 (an infinite estimate, then the refinement's ∞·0): the
+/// same input gives −∞ and NaN there. The scalar backend's fast mode has no estimate
+/// instruction and gives the deterministic bits.
+#[test]
+fn fast_mode_estimates_take_a_subnormal_squared_length_as_zero() {
+    let a = Soa::from_rows(&[[3e-23, 0.0, 0.0, 3e-23]]);
+    let exact = run_all(Kernels::with_backend(Backend::Scalar).unwrap(), &a, &a)[3].row(0);
+    for k in every_backend() {
+        let got = run_all(k.mode(Mode::Fast), &a, &a)[3].row(0);
+        match k.backend() {
+            Backend::Scalar => assert_eq!(got.map(f32::to_bits), exact.map(f32::to_bits)),
+            Backend::Sse2 | Backend::Avx2 => {
+                assert!(got.iter().all(|c| !c.is_finite()), "{k:?}: {got:?}");
+                assert_eq!([got[0], got[3]], [f32::NEG_INFINITY; 2], "{k:?}: {got:?}");
+                assert!(got[1].is_nan() && got[2].is_nan(), "{k:?}: {got:?}");
+            }
+            // AVX-512's `rsqrt14` takes subnormals as they are (measured: the deterministic
+            // value); NEON and simd128 are not documented here.
+            _ => {}
+        }
+    }
 }
