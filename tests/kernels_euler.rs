@@ -616,6 +616,61 @@ fn bad_input_gives_the_documented_results() {
     }
 }
 
+/// A NaN or infinite entry, or entries whose sum overflows (nine entries of 4e37), give NaN
+/// angles and no flag. Entries of 3e37 (a finite sum) give finite angles in their ranges in
+/// the deterministic mode (the fast mode's estimates may already give NaN there). The
+/// angles are `atan2`s of entries and root sums of squares, so a rotation scaled by 1e18
+/// (squares still finite) gives the f64 reference's angles of the same entries.
+#[test]
+fn mat3_to_euler_entries_whose_sum_overflows_give_nan() {
+    let mut rng = Rng(98);
+    let rots: Vec<Mat3<f64>> = (0..32)
+        .map(|_| {
+            let [x, y, z, w] = rng.unit_quat();
+            Quat::new(w, x, y, z).to_mat3()
+        })
+        .collect();
+    let scaled = |s: f64| {
+        Soa::from_rows(
+            &rots
+                .iter()
+                .map(|r| mat32(&Mat3::from_rows(r.m.map(|row| row.map(|v| v * s)))))
+                .collect::<Vec<_>>(),
+        )
+    };
+    let big = Soa::from_rows(&[[4e37f32; 9], [-4e37; 9], [f32::MAX; 9], [3e37; 9], [-3e37; 9]]);
+    for order in EulerOrder::ALL {
+        for k in every_backend_and_mode() {
+            let (a, f) = from_mat3(k, order, &big);
+            for i in [0, 1, 2] {
+                assert!(
+                    a.row(i).iter().all(|c| c.is_nan()) && !f[i],
+                    "{k:?} {order}: {:?}",
+                    a.row(i)
+                );
+            }
+            for i in [3, 4].into_iter().filter(|_| k.precision() == Mode::Deterministic) {
+                let got = a.row(i);
+                assert!(got.iter().all(|c| c.is_finite()), "{k:?} {order}: {got:?}");
+                assert_ranges(order, got, &|| format!("{k:?} {order} entries {}", big.row(i)[0]));
+            }
+            let m = scaled(1e18);
+            let (a, _) = from_mat3(k, order, &m);
+            for (i, rot) in rots.iter().enumerate() {
+                let want = r::mat3_to_euler(order, &mat64(m.row(i)));
+                if dist_to_lock(order, want.angles[1]) < 0.1 {
+                    continue;
+                }
+                let got = angles64(a.row(i));
+                let err = (0..3).map(|c| ang_diff(got[c], want.angles[c])).fold(0.0, f64::max);
+                assert!(err <= ANGLE_BOUND, "{k:?} {order} matrix {i}: {err:e}");
+                let rebuilt = r::euler_to_mat3(order, got).max_abs_diff(rot);
+                assert!(rebuilt <= 2.0 * REBUILT_BOUND, "{k:?} {order} matrix {i}: {rebuilt:e}");
+            }
+        }
+    }
+}
+
 #[test]
 fn mismatched_lengths_are_errors_and_write_nothing() {
     let order = EulerOrder::ALL[5];

@@ -614,6 +614,72 @@ fn mat3_to_quat_on_slightly_non_orthogonal_matrices() {
     }
 }
 
+/// `mat3_to_quat` squares the selected row of Shepperd's matrix, whose entries are about
+/// four times the matrix entries: a scaled rotation at 1e18 still gives the f64 reference's
+/// quaternion of the same entries, while at 1e19 and beyond the square overflows and every
+/// component is zero (deterministic mode: `x · 1/√∞`) or NaN (the fast mode's estimate).
+#[test]
+fn mat3_to_quat_overflows_beyond_1e18() {
+    let mut rng = Rng(113);
+    let rots: Vec<[f64; 9]> =
+        (0..20).map(|_| cols(&Quat::from_xyzw(rng.unit_quat()).to_mat3())).collect();
+    let scaled = |s: f64| {
+        Soa::from_rows(&rots.iter().map(|r| r.map(|v| (v * s) as f32)).collect::<Vec<_>>())
+    };
+    for k in every_backend_and_mode() {
+        let note = all_modes_note(k);
+        for s in [1e17, 1e18] {
+            let m = scaled(s);
+            let out = from_mat3(k, &m);
+            for i in 0..m.len() {
+                let want = Quat::from_mat3(&mat64(m.row(i)));
+                let d = diff_up_to_sign(out.row(i), want);
+                assert!(d <= 1e-6, "{note}: scale {s:e}, matrix {i}: {:?} vs {want:?}", out.row(i));
+            }
+        }
+        for s in [1e19, 1e20, 1e30] {
+            let out = from_mat3(k, &scaled(s));
+            for i in 0..out.len() {
+                let q = out.row(i);
+                assert!(q.iter().all(|c| *c == 0.0 || c.is_nan()), "{note}: scale {s:e}: {q:?}");
+            }
+        }
+    }
+}
+
+/// `orthonormalize` normalises each column by `1/√(v·v)` in f32: columns from 1e-18 to 1e18
+/// long (squared lengths normal floats) still give the rotation; a column shorter than
+/// about 1e-22, whose squared length underflows to zero, gives NaN.
+#[test]
+fn orthonormalize_at_the_limits_of_the_squared_length() {
+    let mut rng = Rng(114);
+    let rots: Vec<Mat3<f64>> =
+        (0..20).map(|_| Quat::from_xyzw(rng.unit_quat()).to_mat3()).collect();
+    let scaled = |s: f64| {
+        Soa::from_rows(&rots.iter().map(|r| cols(r).map(|v| (v * s) as f32)).collect::<Vec<_>>())
+    };
+    for k in every_backend_and_mode() {
+        let note = all_modes_note(k);
+        for s in [1e-18, 1e-10, 1e10, 1e18] {
+            let out = orthonormalize(k, &scaled(s));
+            for (i, r) in rots.iter().enumerate() {
+                let d = diff(&out.row(i), &cols(r));
+                assert!(d <= 1e-6, "{note}: scale {s:e}, matrix {i}: {d:e} {:?}", out.row(i));
+            }
+        }
+        for s in [1e-23, 1e-30] {
+            let out = orthonormalize(k, &scaled(s));
+            for i in 0..out.len() {
+                assert!(
+                    out.row(i).iter().any(|c| c.is_nan()),
+                    "{note}: scale {s:e}: {:?}",
+                    out.row(i)
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn axis_rotation_edge_cases() {
     let pi = core::f32::consts::PI;
