@@ -365,6 +365,56 @@ fn trs_edge_cases() {
     }
 }
 
+/// A non-unit rotation is not normalised: the linear part is `quat_to_mat3`'s formula matrix
+/// of `r` (which is `|r|²` times a rotation plus `(1 − |r|²)·I`) times `diag(s)`. By hand:
+/// `(0, 0, 0, 2)` gives the identity, `(0, 0, 1, 1)` gives `2·Rz(90°) − I`; and random
+/// rotations scaled by 0.1 to 10 against the reference's formula matrix, with the bound
+/// scaled by `max(1, |r|²)`.
+#[test]
+fn trs_of_non_unit_rotations_is_the_formula_matrix() {
+    let t = Soa::from_rows(&[[1.0, 2.0, 3.0], [-1.0, 0.5, 0.0]]);
+    let r = Soa::from_rows(&[[0.0, 0.0, 0.0, 2.0], [0.0, 0.0, 1.0, 1.0]]);
+    let s = Soa::from_rows(&[[2.0, 3.0, 4.0]; 2]);
+    let want = [
+        [2.0, 0.0, 0.0, 0.0, 3.0, 0.0, 0.0, 0.0, 4.0, 1.0, 2.0, 3.0],
+        [-2.0, 4.0, 0.0, -6.0, -3.0, 0.0, 0.0, 0.0, 4.0, -1.0, 0.5, 0.0],
+    ];
+    for k in every_backend_and_mode() {
+        let out = trs(k, &t, &r, &s);
+        for (i, w) in want.iter().enumerate() {
+            assert_eq!(out.row(i).map(|x| x + 0.0), *w, "{}: case {i}", note(k));
+        }
+    }
+    let mut rng = Rng(61);
+    let n = 4096;
+    let rows: Vec<[f32; 4]> = (0..n)
+        .map(|_| {
+            let scale = rng.uniform(0.1, 10.0);
+            rng.unit_quat().map(|c| (c * scale) as f32)
+        })
+        .collect();
+    let r = Soa::from_rows(&rows);
+    let t = uniform_rows::<3>(&mut rng, n, 10.0);
+    let s = uniform_rows::<3>(&mut rng, n, 3.0);
+    for k in every_backend_and_mode() {
+        let out = trs(k, &t, &r, &s);
+        for i in 0..n {
+            let q = Quat::from_xyzw(r.row(i).map(f64::from));
+            let n2 = q.dot(q).max(1.0);
+            let sv = vec64(s.row(i));
+            let want = reference::trs_to_affine(vec64(t.row(i)), q, sv).m;
+            let got = out.row(i);
+            for c in 0..3 {
+                for row in 0..3 {
+                    let e = err(got[3 * c + row], want[row][c]) / (n2 * sv.to_array()[c].abs());
+                    assert!(e <= 1e-6, "{}: element {i} entry ({row}, {c}): {e:e}", note(k));
+                }
+            }
+            assert_eq!(got[9..], t.row(i), "{}: translation copied exactly", note(k));
+        }
+    }
+}
+
 #[test]
 fn transform_edge_cases() {
     let id12 = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 5.0, 6.0, 7.0];

@@ -462,6 +462,96 @@ fn partial_blending_with_joint_weights() {
     }
 }
 
+/// Layer rotations need not be unit: the blend `Σ wᵢ·qᵢ` takes them as given (a longer
+/// quaternion pulls harder) and the result is normalised. By hand: `2·identity` and
+/// `Rz(90°)` at ½ each give `normalize((0, 0, ½·√½, 1 + ½·√½))`, about 32.8° rather than
+/// the 45° of unit inputs; one layer of `(0, 0, 0, 3)` gives the identity; and random
+/// layers with rotations of length 0.2 to 5 against the f64 definition.
+#[test]
+fn non_unit_layer_rotations_blend_as_given_and_come_out_unit() {
+    let a = Layer::new(&[row([0.0; 3], [0.0, 0.0, 0.0, 2.0], [1.0; 3])], 0.5);
+    let b = Layer::new(&[row([0.0; 3], [0.0, 0.0, H, H], [1.0; 3])], 0.5);
+    let rest = Soa::from_rows(&[ID]);
+    let h = f64::from(H);
+    let n = (0.25 * h * h + (1.0 + 0.5 * h).powi(2)).sqrt();
+    let want = with_q([0.0; 3], [0.0, 0.0, 0.5 * h / n, (1.0 + 0.5 * h) / n], [1.0; 3]);
+    let three = Layer::new(&[row([0.0; 3], [0.0, 0.0, 0.0, 3.0], [1.0; 3])], 1.0);
+    for k in every_backend_and_mode() {
+        let g = blend(k, &[a.clone(), b.clone()], &[], &rest, 0.1).row(0);
+        assert_close(g, want, 1e-6, &format!("{k:?}"));
+        let g = blend(k, std::slice::from_ref(&three), &[], &rest, 0.1).row(0);
+        assert_close(g, ID.map(f64::from), 1e-6, &format!("{k:?}"));
+    }
+    let mut rng = Rng(21);
+    for _ in 0..20 {
+        let n = 1 + (rng.next_u64() % 40) as usize;
+        let mut ls: Vec<Layer> = (0..3).map(|_| random_layer(&mut rng, n, false)).collect();
+        for l in &mut ls {
+            for j in 0..n {
+                let scale = rng.uniform(0.2, 5.0) as f32;
+                for c in 3..7 {
+                    l.pose.c[c][j] *= scale;
+                }
+            }
+        }
+        let rest = random_pose(&mut rng, n);
+        let want = reference(&ls, &[], &rest, 0.1);
+        for k in every_backend_and_mode() {
+            let got = blend(k, &ls, &[], &rest, 0.1);
+            let (v, r) = errors(&got, &want, 10.0);
+            assert!(v <= VEC_BOUND && r <= ROT_BOUND, "{k:?} n={n}: {v:e} {r:e}");
+            for j in 0..n {
+                let q = got.row(j);
+                let len = q[3..7].iter().map(|c| f64::from(*c).powi(2)).sum::<f64>().sqrt();
+                assert!((len - 1.0).abs() < 1e-6, "{k:?} joint {j}: |q| = {len}");
+            }
+        }
+    }
+}
+
+/// A layer of non-zero weight is read for every joint: NaN (or ∞) in its pose reaches a
+/// joint even where its joint weight is 0 (or negative, or NaN), in the components that read
+/// it (translation and scale per component, the rotation whole). A layer of weight 0 is not
+/// read at all, and one joint's NaN never reaches another joint.
+#[test]
+fn nan_in_a_layer_pose_reaches_its_joint_even_under_joint_weight_zero() {
+    let base = row([1.0, 2.0, 3.0], [0.0, 0.0, H, H], [1.0, 2.0, 3.0]);
+    let mut a = Layer::new(&[base; 5], 1.0);
+    a.joint_weights = Some(vec![0.0, 0.0, -1.0, f32::NAN, 1.0]);
+    a.pose.c[0][0] = f32::NAN; // joint 0: translation x
+    a.pose.c[5][1] = f32::NAN; // joint 1: rotation z
+    a.pose.c[9][2] = f32::INFINITY; // joint 2: scale z
+    a.pose.c[8][3] = f32::NAN; // joint 3: scale y
+    let b = Layer::new(&[row([0.0; 3], [0.0, 0.0, 0.0, 1.0], [2.0; 3]); 5], 1.0);
+    let mut ignored = Layer::new(&[[f32::NAN; 10]; 5], 0.0);
+    ignored.joint_weights = Some(vec![1.0; 5]);
+    let rest = Soa::from_rows(&[ID; 5]);
+    for k in every_backend_and_mode() {
+        let out = blend(k, &[a.clone(), b.clone(), ignored.clone()], &[], &rest, 0.1);
+        let nan_at = |j: usize| -> Vec<usize> {
+            (0..10).filter(|&c| out.row(j)[c].is_nan()).collect::<Vec<_>>()
+        };
+        assert_eq!(nan_at(0), vec![0], "{k:?}: {:?}", out.row(0));
+        assert_eq!(nan_at(1), vec![3, 4, 5, 6], "{k:?}: {:?}", out.row(1));
+        assert_eq!(nan_at(2), vec![9], "{k:?}: {:?}", out.row(2)); // 0·∞
+        assert_eq!(nan_at(3), vec![8], "{k:?}: {:?}", out.row(3));
+        // Joint 4 (joint weight 1, no bad value) is the average of the two layers.
+        let h = f64::from(H);
+        let n = (0.25 * h * h + (0.5 + 0.5 * h).powi(2)).sqrt();
+        let want =
+            with_q([0.5, 1.0, 1.5], [0.0, 0.0, 0.5 * h / n, (0.5 + 0.5 * h) / n], [1.5, 2.0, 2.5]);
+        assert_close(out.row(4), want, 1e-6, &format!("{k:?}"));
+        // Joints 0 to 3 otherwise take layer b alone (the only weight there).
+        for j in 0..4 {
+            let g = out.row(j);
+            for c in (0..10).filter(|c| !nan_at(j).contains(c)) {
+                let w = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 2.0, 2.0, 2.0][c];
+                assert!((f64::from(g[c]) - w).abs() <= 1e-6, "{k:?} joint {j}: {g:?}");
+            }
+        }
+    }
+}
+
 #[test]
 fn additive_layers_add_compose_and_scale() {
     let base = Layer::new(&[row([1.0, 2.0, 3.0], [0.0, 0.0, H, H], [2.0, 2.0, 2.0])], 1.0);

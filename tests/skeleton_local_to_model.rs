@@ -320,6 +320,50 @@ fn nan_reaches_only_the_joint_and_its_descendants() {
     }
 }
 
+/// Rotations are used as stored, not normalised: a joint's local linear part is the
+/// formula matrix of its quaternion (`quat_to_mat3`'s). By hand: a root rotated by
+/// `(0, 0, 1, 1)`, whose formula matrix is `2·Rz(90°) − I`, moves its children to
+/// `(−1, 2, 0)` and `(−3, 1, 0)` (the normalised rotation would give `(0, 1, 0)` and
+/// `(−1, 1, 0)`); and random poses with rotations of length 0.7 to 1.4 against the f64
+/// reference, which takes them as stored too, in level order and in any order.
+#[test]
+fn non_unit_rotations_are_used_as_stored() {
+    let sk = Skeleton::new(&[NO_PARENT, 0, 1]).unwrap();
+    let pose = Soa::from_rows(&[
+        [0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0],
+        [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0],
+        [0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0],
+    ]);
+    let linear = [-1.0, 2.0, 0.0, -2.0, -1.0, 0.0, 0.0, 0.0, 1.0];
+    for k in every_backend_and_mode() {
+        let m = run_single(k, &sk, &pose);
+        for (j, t) in [[0.0, 0.0, 0.0], [-1.0, 2.0, 0.0], [-3.0, 1.0, 0.0]].into_iter().enumerate()
+        {
+            let r = m.row(j).map(|x| x + 0.0);
+            assert_eq!(r[..9], linear, "{k:?} joint {j}: {r:?}");
+            assert_eq!(r[9..], t, "{k:?} joint {j}: {r:?}");
+        }
+    }
+    let mut rng = Rng(12);
+    for (n, level) in [(64, true), (300, true), (64, false), (257, false)] {
+        let parents =
+            if level { level_ordered_parents(&mut rng, n) } else { random_parents(&mut rng, n) };
+        let sk = Skeleton::new(&parents).unwrap();
+        let mut pose = random_pose(&mut rng, n);
+        for j in 0..n {
+            let scale = rng.uniform(0.7, 1.4) as f32;
+            for c in 3..7 {
+                pose.c[c][j] *= scale;
+            }
+        }
+        let want = reference_models(&parents, &pose);
+        for k in every_backend_and_mode() {
+            let e = max_error(&run_single(k, &sk, &pose), &want);
+            assert!(e < 2e-5, "{k:?} n={n} level={level}: {e:e}");
+        }
+    }
+}
+
 /// Mostly chains (the parent is the joint before, which the crowd kernel keeps in registers),
 /// with branches to any earlier joint and a few roots.
 fn chain_heavy_parents(rng: &mut Rng, n: usize) -> Vec<u16> {
