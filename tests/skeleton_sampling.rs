@@ -580,6 +580,96 @@ fn cubic_spline_with_known_tangents() {
     }
 }
 
+/// NaN in a key reaches only the joints and components that use it: three joints, keys at
+/// 0, 1, 2, 3, with NaN at key 1 in joint 1's translation x, joint 2's rotation x and joint
+/// 0's scale z (and, for CUBICSPLINE, joint 0's translation y out-tangent at key 1). STEP
+/// reads key 1 only on [1, 2) and copies one component; LINEAR and CUBICSPLINE read it on
+/// both neighbouring segments, the rotation formulas (dot products, normalisation) spread it
+/// over all four rotation components, and an out-tangent is read only after its key.
+/// Nothing else becomes NaN, and the segment [2, 3] does not see key 1 at all.
+#[test]
+fn nan_in_a_key_reaches_only_the_joints_and_components_that_use_it() {
+    const J: usize = 3;
+    let times = [0.0f32, 1.0, 2.0, 3.0];
+    let at = |c: usize, comps: usize, k: usize, j: usize| (k * comps + c) * J + j;
+    let mut t = vec![0.0f32; 4 * 3 * J];
+    let mut r = vec![0.0f32; 4 * 4 * J];
+    let mut sc = vec![0.0f32; 4 * 3 * J];
+    for k in 0..4 {
+        for j in 0..J {
+            for c in 0..3 {
+                t[at(c, 3, k, j)] = (k + j + c) as f32;
+                sc[at(c, 3, k, j)] = 1.0 + 0.25 * (k * c + j) as f32;
+            }
+            let half = 0.1 * (k + 2 * j) as f32;
+            r[at(2, 4, k, j)] = half.sin();
+            r[at(3, 4, k, j)] = half.cos();
+        }
+    }
+    t[at(0, 3, 1, 1)] = f32::NAN;
+    r[at(0, 4, 1, 2)] = f32::NAN;
+    sc[at(2, 3, 1, 0)] = f32::NAN;
+    let tan3 = vec![0.25f32; t.len()];
+    let tan4 = vec![0.0f32; r.len()];
+    let mut t_out = tan3.clone();
+    t_out[at(1, 3, 1, 0)] = f32::NAN;
+    fn keys<'a>(
+        mode: Interpolation,
+        v: &'a [f32],
+        ins: &'a [f32],
+        outs: &'a [f32],
+    ) -> ChannelKeys<'a> {
+        let cubic = mode == CubicSpline;
+        ChannelKeys {
+            interpolation: Interpolations::All(mode),
+            values: v,
+            in_tangents: if cubic { ins } else { &[] },
+            out_tangents: if cubic { outs } else { &[] },
+        }
+    }
+    for mode in MODES {
+        let clip = Clip::new(
+            J,
+            &times,
+            keys(mode, &t, &tan3, &t_out),
+            keys(mode, &r, &tan4, &tan4),
+            keys(mode, &sc, &tan3, &tan3),
+        )
+        .unwrap();
+        for (time, segment) in [(0.5f32, 0), (1.5, 1), (2.5, 2)] {
+            // (joint, component) pairs expected NaN.
+            let reads_key_1 = match mode {
+                Step => segment == 1,
+                _ => segment < 2,
+            };
+            let mut want: Vec<(usize, usize)> = Vec::new();
+            if reads_key_1 {
+                want.push((0, 9));
+                if mode == CubicSpline && segment == 1 {
+                    want.push((0, 1));
+                }
+                want.push((1, 0));
+                if mode == Step {
+                    want.push((2, 3));
+                } else {
+                    want.extend([(2, 3), (2, 4), (2, 5), (2, 6)]);
+                }
+            }
+            want.sort();
+            for k in every_backend_and_mode() {
+                for rot in ROTATIONS {
+                    let out = sample(k, clip, time, Wrap::Clamp, rot);
+                    let got: Vec<(usize, usize)> = (0..J)
+                        .flat_map(|j| (0..10).map(move |c| (j, c)))
+                        .filter(|&(j, c)| out.row(j)[c].is_nan())
+                        .collect();
+                    assert_eq!(got, want, "{k:?} {mode:?} {rot:?} t={time}");
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn looping_wraps_the_time() {
     let (times, v) = two_key_clip();

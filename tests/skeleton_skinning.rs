@@ -878,6 +878,167 @@ fn nan_weights_give_nan_outputs() {
     }
 }
 
+/// NaN palette entries reach the vertices that name their joint, in any slot (a weight of 0
+/// too: `0·NaN`), and only those. LBS blends the matrices entry by entry and does not
+/// normalise, so NaN in joint 3's translation x reaches only position x, and NaN in joint
+/// 5's `m11` only the y components (normals and tangents included); DQS normalises the
+/// blend, so NaN in joint 3's record makes every output of its vertices NaN.
+#[test]
+fn nan_palette_entries_reach_only_the_vertices_that_name_their_joint() {
+    let mut rng = Rng(37);
+    let mesh = Mesh::random(&mut rng, 60, 6);
+    let mut w = mesh.weights::<4>();
+    for v in (0..60).step_by(7) {
+        w[3][v] = 0.0;
+    }
+    let names = |v: usize, j: u16| (0..4).any(|k| mesh.joints[k][v] == j);
+    assert!((0..60).any(|v| !names(v, 3) && !names(v, 5)) && (0..60).any(|v| names(v, 3)));
+    let mut palette = general_palette(&mut rng, 6);
+    let mut a = palette[3].affine();
+    a[9] = f32::NAN;
+    palette[3] = PaletteMatrix::from_affine(a);
+    let mut a = palette[5].affine();
+    a[4] = f32::NAN;
+    palette[5] = PaletteMatrix::from_affine(a);
+    let mut dq = ref_dq_palette(&rigid_palette(&mut rng, 6));
+    dq[3].0[1] = f32::NAN;
+    for k in every_backend_and_mode() {
+        let out = run_lbs(k, &palette, None, &mesh, &w);
+        for v in 0..60 {
+            let (j3, j5) = (names(v, 3), names(v, 5));
+            let want = [[j3, j5, false], [false, j5, false], [false, j5, false]];
+            for (o, want) in out.iter().zip(want) {
+                let got = o.row(v).map(f32::is_nan);
+                assert_eq!(got, want, "LBS {k:?} vertex {v}: {:?}", o.row(v));
+                assert!(o.row(v).iter().all(|x| x.is_nan() || x.is_finite()));
+            }
+        }
+        let out = run_dqs(k, &dq, &mesh, &w);
+        for v in 0..60 {
+            for o in &out {
+                let row = o.row(v);
+                let ok = if names(v, 3) {
+                    row.iter().all(|x| x.is_nan())
+                } else {
+                    row.iter().all(|x| x.is_finite())
+                };
+                assert!(ok, "DQS {k:?} vertex {v}: {row:?}");
+            }
+        }
+    }
+}
+
+/// `DualQuatPaletteJob` keeps only the rigid part: of a palette with uniform, non-uniform and
+/// mirrored scales and shears it gives unit dual quaternions (`|r| = 1`, `r·d = 0`) that
+/// carry the palette's translation exactly (`t = 2·vec(d r*)`), with the rotation of the
+/// reference's `dual_quat_from_rigid` on the same matrix (away from ties in Shepperd's
+/// choice, where f32 and f64 may pick different candidates).
+#[test]
+fn dual_quat_palette_drops_scale_and_shear() {
+    let mut rng = Rng(41);
+    let n = 600;
+    let palette: Vec<PaletteMatrix> = (0..n)
+        .map(|i| {
+            let q = Quat::from_xyzw(rng.unit_quat());
+            let t = [0; 3].map(|_| rng.uniform(-10.0, 10.0));
+            let s = match i % 3 {
+                0 => [rng.uniform(0.3, 3.0); 3],
+                _ => [0; 3].map(|_| rng.uniform(0.3, 3.0) * if i % 5 == 0 { -1.0 } else { 1.0 }),
+            };
+            let mut lin = q.to_mat3().m;
+            for row in &mut lin {
+                for (c, x) in row.iter_mut().enumerate() {
+                    *x *= s[c];
+                }
+            }
+            if i % 4 == 1 {
+                // A shear: column 1 += 0.4 · column 0.
+                let sh = rng.uniform(-0.4, 0.4);
+                for row in &mut lin {
+                    row[1] += sh * row[0];
+                }
+            }
+            let mut a = [0.0f32; 12];
+            for c in 0..3 {
+                for r in 0..3 {
+                    a[3 * c + r] = lin[r][c] as f32;
+                }
+                a[9 + c] = t[c] as f32;
+            }
+            PaletteMatrix::from_affine(a)
+        })
+        .collect();
+    let (mut compared, mut skipped) = (0, 0);
+    for k in every_backend_and_mode() {
+        let dq = dq_palette_of(k, &palette);
+        for (j, (g, p)) in dq.iter().zip(&palette).enumerate() {
+            let g = dq_of(g);
+            let (r, d) = (g.real, g.dual);
+            let t = reference::affine_translation(&mat_of(p));
+            let tl = 1.0 + t.length();
+            assert!((r.dot(r).sqrt() - 1.0).abs() <= 1e-6, "{k:?} {j}: |r|² = {}", r.dot(r));
+            assert!(r.dot(d).abs() <= 1e-6 * tl, "{k:?} {j}: r·d = {:e}", r.dot(d));
+            let tt = d * r.conjugate();
+            let got_t = Vec3::new(2.0 * tt.x, 2.0 * tt.y, 2.0 * tt.z);
+            assert!(got_t.max_abs_diff(t) <= 2e-6 * tl, "{k:?} {j}: {got_t:?} vs {t:?}");
+            let m = p.affine().map(f64::from);
+            let mut cands = [m[0] + m[4] + m[8], m[0], m[4], m[8]];
+            cands.sort_by(|a, b| b.total_cmp(a));
+            if cands[0] - cands[1] < 1e-5 {
+                skipped += 1;
+                continue;
+            }
+            compared += 1;
+            let want = reference::dual_quat_from_rigid(&mat_of(p)).real;
+            let e = r.max_abs_diff(want).min(r.max_abs_diff(-want));
+            assert!(e <= 1e-6, "{k:?} {j}: rotation {e:e}");
+        }
+    }
+    assert!(compared > 10 * skipped, "{compared} compared, {skipped} near a tie");
+}
+
+/// The normal palette is the cofactor matrix over the determinant: a singular linear part
+/// (rank 2, rank 1, zero, and columns `a, b, a + b` with every entry non-zero, all exactly
+/// singular in f32) gives ±∞ or NaN in every linear entry (`c/0`, `0/0`), never a panic;
+/// the translation and spare entries stay zero, the palette itself is the model matrix, and
+/// a regular neighbour in the same chunk is unaffected.
+#[test]
+fn a_singular_palette_gives_a_non_finite_normal_matrix() {
+    let id_t = |l: [f32; 9]| -> [f32; 12] {
+        let mut a = [0.0; 12];
+        a[..9].copy_from_slice(&l);
+        a[9..].copy_from_slice(&[1.0, -2.0, 3.0]);
+        a
+    };
+    let singular = [
+        id_t([1.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 0.0]),
+        id_t([1.0, 1.0, 1.0, 2.0, 2.0, 2.0, 0.0, 0.0, 0.0]),
+        id_t([0.0; 9]),
+        id_t([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 5.0, 7.0, 9.0]),
+    ];
+    let regular = id_t([0.0, 2.0, 0.0, -3.0, 0.0, 0.0, 0.0, 0.0, 4.0]);
+    let mut rows = Vec::new();
+    for _ in 0..5 {
+        rows.extend(singular);
+        rows.push(regular);
+    }
+    let palette: Vec<PaletteMatrix> = rows.iter().map(|a| PaletteMatrix::from_affine(*a)).collect();
+    let want = reference::normal_matrix(&reference::affine_linear(&mat_of(&palette[4])));
+    for k in every_backend_and_mode() {
+        let np = normal_palette_of(k, &palette);
+        for (i, r) in np.iter().enumerate() {
+            let a = r.affine();
+            assert_eq!(&r.0[9..], &[0.0; 7], "{k:?} {i}: translation and spare entries");
+            if i % 5 == 4 {
+                let got = reference::affine_linear(&mat_of(r));
+                assert!(got.max_abs_diff(&want) <= 1e-6, "{k:?} {i}: {a:?}");
+            } else {
+                assert!(a[..9].iter().all(|x| !x.is_finite()), "{k:?} {i}: {a:?}");
+            }
+        }
+    }
+}
+
 #[test]
 fn zero_weights_give_nan_in_dqs_and_zero_in_lbs() {
     let palette = [PaletteMatrix::IDENTITY];
