@@ -86,3 +86,149 @@ fn forcing_an_unavailable_backend_is_an_error() {
     assert!(quatlanes::Backend::Scalar.is_available());
     assert!(quatlanes::Backend::available().any(|b| b == quatlanes::Backend::best()));
 }
+
+/// Misaligned buffers: every kernel reads its input streams from slices starting 1 to 3
+/// floats (4 to 12 bytes) into their allocation, so no chunk load is 16-, 32- or 64-byte
+/// aligned, for lengths covering whole chunks and every kind of tail, and must give the bits
+/// of the run on the same data at the start of its allocation, on every backend and mode.
+/// The outputs of a few kernels (one of each output shape: quaternions, 3×3 and 3×4
+/// matrices, vectors, plain slices, Euler angles with flags) are offset the same way.
+mod misaligned {
+    use crate::common::catalogue::{EULER_KERNELS, entries, euler_run};
+    use crate::common::soa::{Rng, canonical_bits, every_backend_and_mode};
+    use quatlanes::{
+        AffinesMut, EulerOrder, Kernels, Mat3s, Mat3sMut, Quats, QuatsMut, Vec3s, Vec3sMut,
+    };
+
+    const LENGTHS: [usize; 8] = [0, 1, 3, 7, 16, 17, 33, 49];
+    const OFFSETS: [usize; 3] = [1, 2, 3];
+
+    /// `streams` streams of `off + n` values (unit-range, a few edge values), the first
+    /// `off` of each being padding.
+    fn data(rng: &mut Rng, streams: usize, off: usize, n: usize) -> Vec<Vec<f32>> {
+        (0..streams)
+            .map(|_| {
+                (0..off + n)
+                    .map(|i| match i % 13 {
+                        5 => 0.0,
+                        11 => 1e-30,
+                        _ => rng.uniform(-1.0, 1.0) as f32,
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    fn bits(v: &[f32]) -> Vec<u32> {
+        v.iter().map(|x| canonical_bits(*x)).collect()
+    }
+
+    /// Runs `run` on the streams at `off` and at 0 (the same values) and compares.
+    fn check_inputs(
+        name: &str,
+        inputs: usize,
+        outputs: usize,
+        run: &dyn Fn(Kernels, &[&[f32]], &mut [Vec<f32>]),
+    ) {
+        let mut rng = Rng(0x5eed);
+        for k in every_backend_and_mode() {
+            for n in LENGTHS {
+                for off in OFFSETS {
+                    let padded = data(&mut rng, inputs, off, n);
+                    let aligned: Vec<Vec<f32>> = padded.iter().map(|v| v[off..].to_vec()).collect();
+                    let shifted: Vec<&[f32]> = padded.iter().map(|v| &v[off..]).collect();
+                    let plain: Vec<&[f32]> = aligned.iter().map(|v| v.as_slice()).collect();
+                    let mut want = vec![vec![0.0f32; n]; outputs];
+                    let mut got = vec![vec![f32::NAN; n]; outputs];
+                    run(k, &plain, &mut want);
+                    run(k, &shifted, &mut got);
+                    for (o, (g, w)) in got.iter().zip(&want).enumerate() {
+                        assert_eq!(bits(g), bits(w), "{name} {k:?} n={n} offset {off}: output {o}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn kernels_read_offset_input_slices_as_aligned_ones() {
+        for e in entries() {
+            check_inputs(e.name, e.inputs, e.outputs, &|k, s, o| (e.run)(k, s, o).unwrap());
+        }
+        for order in [EulerOrder::ALL[0], EulerOrder::ALL[23]] {
+            for (which, (name, i, o)) in EULER_KERNELS.iter().enumerate() {
+                check_inputs(name, *i, *o, &|k, s, out| {
+                    euler_run(which, order, k, s, out).unwrap()
+                });
+            }
+        }
+    }
+
+    /// Runs one kernel of each output shape with inputs and outputs starting `off` floats
+    /// into their allocations; returns the outputs without their padding.
+    fn run_shapes(k: Kernels, input: &[Vec<f32>], off: usize) -> Vec<Vec<f32>> {
+        let n = input[0].len() - off;
+        let s: Vec<&[f32]> = input.iter().map(|v| &v[off..]).collect();
+        let q = Quats::new(s[0], s[1], s[2], s[3]).unwrap();
+        let m = Mat3s::new(s[0], s[1], s[2], s[3], s[4], s[5], s[6], s[7], s[8]).unwrap();
+        let v = Vec3s::new(s[9], s[10], s[11]).unwrap();
+        fn new<const C: usize>(len: usize) -> [Vec<f32>; C] {
+            core::array::from_fn(|_| vec![f32::NAN; len])
+        }
+        let (mut qo, mut mo, mut ao) = (new::<4>(off + n), new::<9>(off + n), new::<12>(off + n));
+        let (mut vo, mut so) = (new::<3>(off + n), new::<3>(off + n));
+        let mut flags = vec![false; off + n];
+        {
+            let [x, y, z, w] = qo.each_mut().map(|v| &mut v[off..]);
+            k.quat_mul(q, q, QuatsMut::new(x, y, z, w).unwrap()).unwrap();
+        }
+        {
+            let o: [&mut [f32]; 9] = mo.each_mut().map(|v| &mut v[off..]);
+            let [a, b, c, d, e, f, g, h, i] = o;
+            k.quat_to_mat3(q, Mat3sMut::new(a, b, c, d, e, f, g, h, i).unwrap()).unwrap();
+        }
+        {
+            let o: [&mut [f32]; 12] = ao.each_mut().map(|v| &mut v[off..]);
+            let [a, b, c, d, e, f, g, h, i, j, kk, l] = o;
+            let out = AffinesMut::new(a, b, c, d, e, f, g, h, i, j, kk, l).unwrap();
+            k.trs_to_affine(v, q, v, out).unwrap();
+        }
+        {
+            let [x, y, z] = vo.each_mut().map(|v| &mut v[off..]);
+            k.mat3_to_euler(
+                EulerOrder::ALL[0],
+                m,
+                Vec3sMut::new(x, y, z).unwrap(),
+                &mut flags[off..],
+            )
+            .unwrap();
+        }
+        {
+            let [sin, cos, dot] = so.each_mut().map(|v| &mut v[off..]);
+            k.sin_cos(s[12], sin, cos).unwrap();
+            k.quat_dot(q, q, dot).unwrap();
+        }
+        let mut out: Vec<Vec<f32>> =
+            qo.into_iter().chain(mo).chain(ao).chain(vo).chain(so).collect();
+        out.push(flags.iter().map(|f| if *f { 1.0 } else { 0.0 }).collect());
+        out.into_iter().map(|v| v[off..].to_vec()).collect()
+    }
+
+    #[test]
+    fn kernels_write_offset_output_slices_as_aligned_ones() {
+        let mut rng = Rng(0xa119);
+        for k in every_backend_and_mode() {
+            for n in LENGTHS {
+                for off in OFFSETS {
+                    let padded = data(&mut rng, 13, off, n);
+                    let aligned: Vec<Vec<f32>> = padded.iter().map(|v| v[off..].to_vec()).collect();
+                    let want = run_shapes(k, &aligned, 0);
+                    let got = run_shapes(k, &padded, off);
+                    for (o, (g, w)) in got.iter().zip(&want).enumerate() {
+                        assert_eq!(bits(g), bits(w), "{k:?} n={n} offset {off}: output {o}");
+                    }
+                }
+            }
+        }
+    }
+}
