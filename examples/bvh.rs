@@ -744,6 +744,32 @@ mod tests {
         );
     }
 
+    /// A flat BVH hierarchy of `joints` joints (a ROOT with position channels and
+    /// `joints − 1` channel-less children one unit apart on x), one frame.
+    fn flat(joints: usize) -> String {
+        let mut s = String::from(
+            "HIERARCHY\nROOT R\n{\n OFFSET 0 0 0\n CHANNELS 3 Xposition Yposition Zposition\n",
+        );
+        for j in 1..joints {
+            s.push_str(&format!(" JOINT J{j}\n {{\n  OFFSET {j} 0 0\n }}\n"));
+        }
+        s.push_str("}\nMOTION\nFrames: 1\nFrame Time: 0.01\n0 0 2\n");
+        s
+    }
+
+    /// Skeleton joint indices are `u16` with 65 535 meaning "no parent": a file of 65 536
+    /// joints is an error saying so (the loader takes it, the skeleton cannot), 65 535 run.
+    #[test]
+    fn more_than_65535_joints_is_an_error() {
+        let e = run_text(&flat(65_536), "too-many").unwrap_err();
+        assert!(e.contains("65536 joints: more than the 65535 a skeleton can hold"), "{e}");
+        let (s, text) = run_text(&flat(65_535), "most").unwrap();
+        assert_eq!(s.joints, 65_535);
+        assert_eq!(s.positions.len(), 65_535);
+        assert_eq!(s.positions[65_534], [65_534.0, 0.0, 2.0]);
+        assert_eq!(text.lines().count(), 1 + 65_535);
+    }
+
     #[test]
     fn csv_fields_are_quoted_when_needed() {
         assert_eq!(csv_field("LeftHand"), "LeftHand");

@@ -577,6 +577,56 @@ fn long_chain_and_big_cycle_do_not_recurse() {
     assert_mentions(&e, &["accessor 0", "POSITION of mesh 0 primitive 0"]);
 }
 
+/// The skeleton's joint indices are `u16` with 65 535 (`NONE`) meaning "no parent", so a skin
+/// holds at most 65 534 joints, and its joints plus their ancestors at most 65 534 nodes. A
+/// synthetic document without buffers: `roots` parentless joint nodes, then a chain of
+/// `chain` nodes whose last is a joint, then the mesh node. Within the limits the skeleton
+/// is built and the loader goes on to report the missing vertex buffer.
+#[test]
+fn skins_beyond_65_534_nodes_are_rejected() {
+    let doc = |roots: usize, chain: usize| {
+        let mut s = String::from(r#"{"asset":{"version":"2.0"},"nodes":["#);
+        for _ in 0..roots {
+            s.push_str("{},");
+        }
+        for i in 0..chain {
+            if i + 1 < chain {
+                s.push_str(&format!(r#"{{"children":[{}]}},"#, roots + i + 1));
+            } else {
+                s.push_str("{},");
+            }
+        }
+        let mut joints: Vec<usize> = (0..roots).collect();
+        if chain > 0 {
+            joints.push(roots + chain - 1);
+        }
+        let joints: Vec<String> = joints.iter().map(usize::to_string).collect();
+        s.push_str(&format!(
+            r#"{{"mesh":0,"skin":0}}],"skins":[{{"joints":[{}]}}],"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0,"JOINTS_0":1,"WEIGHTS_0":2}}}}]}}]}}"#,
+            joints.join(",")
+        ));
+        let json: Value = gltf::json::deserialize::from_str(&s).unwrap();
+        build(&json, None)
+    };
+    let past_the_skeleton = ["accessor 0", "POSITION of mesh 0 primitive 0"];
+    // Joints alone.
+    let e = error_of(load_glb(&doc(65_535, 0)));
+    assert_mentions(&e, &["skin 0", "65535 joints, more than the 65 534 supported"]);
+    assert_mentions(&error_of(load_glb(&doc(65_534, 0))), &past_the_skeleton);
+    // One joint at the end of a chain: its ancestors count.
+    let e = error_of(load_glb(&doc(0, 65_535)));
+    assert_mentions(
+        &e,
+        &["skin 0", "joints and their ancestors are 65535 nodes", "65 534 supported"],
+    );
+    assert_mentions(&error_of(load_glb(&doc(0, 65_534))), &past_the_skeleton);
+    // Joints and ancestors together: 30 000 joints and a chain of 35 535 nodes.
+    let e = error_of(load_glb(&doc(30_000, 35_535)));
+    assert_mentions(&e, &["joints and their ancestors are 65535 nodes"]);
+    assert_mentions(&error_of(load_glb(&doc(30_000, 35_534))), &past_the_skeleton);
+    assert_eq!(NONE, 65_535);
+}
+
 #[test]
 fn accessor_and_buffer_errors() {
     // CesiumMan: accessor 3 = POSITION, 1 = JOINTS_0, 5 = WEIGHTS_0, 0 = indices, bufferView 2
