@@ -11,7 +11,6 @@ use super::sampling::{
     linear_rows, sample_rotation, sample_vec3,
 };
 use crate::dispatch::Kernel;
-use crate::kernels::algebra::quat_dot;
 use crate::kernels::interpolate::{Interpolation, Nlerp, SlerpFast, SlerpUnit};
 use crate::lanes::{Precision, RowsMut, Simd, Vector};
 use crate::soa::{Trs, TrsMut, expect_len};
@@ -377,23 +376,62 @@ impl<R: Interpolation> Kernel for LinearBlend<'_, '_, R> {
         // weighted sum normalised.
         // `while` loops, not `for_chunks` closures: those were not inlined here, and the
         // job ran 25× slower with AVX2.
-        let mut j = 0;
-        while j < n {
-            let len = if n - j < S::LANES { n - j } else { S::LANES };
-            let q = first.rotation::<S, P>(s, j, len);
-            let mut acc = [q[0] * w0, q[1] * w0, q[2] * w0, q[3] * w0];
-            // By reference: iterating the array by value copied it every chunk.
-            for (l, w) in others.iter().zip(&w_others) {
-                let q = l.rotation::<S, P>(s, j, len);
-                blending::accumulate_rotation::<S::V, P>(&mut acc, q, *w);
+        // Software-pipelined: each chunk's sum is normalised and stored in the next
+        // iteration, after the next chunk's sum, so that the normalisation's square root and
+        // division (the end of a long chain) run beside the next chunk's sampling instead of
+        // holding up the out-of-order window.
+        let mut pending: Option<([S::V; 4], usize, usize)> = None;
+        if let ([second], false) = (others, rest_needed) {
+            // Two layers (a cross-fade): the samples a chunk ahead too.
+            let w1 = w_others[0];
+            let len0 = if n < S::LANES { n } else { S::LANES };
+            let mut next = if n > 0 {
+                Some((first.rotation::<S, P>(s, 0, len0), second.rotation::<S, P>(s, 0, len0)))
+            } else {
+                None
+            };
+            let mut j = 0;
+            while let Some((q0, q1)) = next {
+                let len = if n - j < S::LANES { n - j } else { S::LANES };
+                let mut acc = [q0[0] * w0, q0[1] * w0, q0[2] * w0, q0[3] * w0];
+                blending::accumulate_rotation::<S::V, P>(&mut acc, q1, w1);
+                let k = j + len;
+                next = if k < n {
+                    let len = if n - k < S::LANES { n - k } else { S::LANES };
+                    Some((first.rotation::<S, P>(s, k, len), second.rotation::<S, P>(s, k, len)))
+                } else {
+                    None
+                };
+                if let Some((acc, j, len)) = pending {
+                    blending::store_normalised::<S, P>(s, &mut out_rotation, acc, j, len);
+                }
+                pending = Some((acc, j, len));
+                j = k;
             }
-            if rest_needed {
-                let r = rest_rotation.load(s, j, len);
-                blending::accumulate_rotation::<S::V, P>(&mut acc, r, rest_weight);
+        } else {
+            let mut j = 0;
+            while j < n {
+                let len = if n - j < S::LANES { n - j } else { S::LANES };
+                let q = first.rotation::<S, P>(s, j, len);
+                let mut acc = [q[0] * w0, q[1] * w0, q[2] * w0, q[3] * w0];
+                // By reference: iterating the array by value copied it every chunk.
+                for (l, w) in others.iter().zip(&w_others) {
+                    let q = l.rotation::<S, P>(s, j, len);
+                    blending::accumulate_rotation::<S::V, P>(&mut acc, q, *w);
+                }
+                if rest_needed {
+                    let r = rest_rotation.load(s, j, len);
+                    blending::accumulate_rotation::<S::V, P>(&mut acc, r, rest_weight);
+                }
+                if let Some((acc, j, len)) = pending {
+                    blending::store_normalised::<S, P>(s, &mut out_rotation, acc, j, len);
+                }
+                pending = Some((acc, j, len));
+                j += len;
             }
-            let k = P::rsqrt(quat_dot(acc, acc));
-            out_rotation.store(s, j, len, [acc[0] * k, acc[1] * k, acc[2] * k, acc[3] * k]);
-            j += len;
+        }
+        if let Some((acc, j, len)) = pending {
+            blending::store_normalised::<S, P>(s, &mut out_rotation, acc, j, len);
         }
 
         // Translations and scales: lerps, weighted sums.
