@@ -359,6 +359,22 @@ pub(super) struct BlendChunk<'a, L> {
 }
 
 impl<L: LayerSource> BlendChunk<'_, L> {
+    /// The blended rotations of joints `j..j + len`: [`rotation_sum`](Self::rotation_sum),
+    /// then [`rotation_finish`](Self::rotation_finish), for loops that do not pipeline them
+    /// (the crowd frame's per-character blend: with four chunks of a 64-joint character, the
+    /// pipelined form measured 1–3 % slower with AVX-512, 2–4 % faster with AVX2 and SSE2).
+    #[inline(always)]
+    pub(super) fn rotation<S: Simd, P: Precision>(
+        &self,
+        s: S,
+        rest: &Rows<'_, 4>,
+        j: usize,
+        len: usize,
+    ) -> [S::V; 4] {
+        let sum = self.rotation_sum::<S, P>(s, rest, j, len);
+        self.rotation_finish::<S, P>(s, sum, j, len)
+    }
+
     /// The blended rotations of joints `j..j + len`, first part: the layers' weighted sum,
     /// each term in the hemisphere of the sum so far, with the rest pose's share below the
     /// threshold. Loops run it a chunk ahead of [`rotation_finish`](Self::rotation_finish)

@@ -117,32 +117,22 @@ impl CrowdPoses<'_> {
                 };
                 // Row `ch` of joint chunk `j`'s block: floats `(j + ch) · LANES` on.
                 let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = &mut stage;
-                let mut rotations = RowsMut::new([&mut **rx, &mut **ry, &mut **rz, &mut **rw]);
-                // Each chunk finished a chunk later (see `BlendChunk::rotation_sum`).
-                let mut pending = None;
+                let mut rows = RowsMut::new([&mut **rx, &mut **ry, &mut **rz, &mut **rw]);
                 let mut j = 0;
                 while j < joints {
                     let len = if joints - j < lanes { joints - j } else { lanes };
-                    let sum = blend.rotation_sum::<S, P>(s, &rest_rotation, j, len);
-                    if let Some((sum, j, len)) = pending {
-                        let q = blend.rotation_finish::<S, P>(s, sum, j, len);
-                        rotations.store(s, (j + ch) * lanes, len, q);
-                    }
-                    pending = Some((sum, j, len));
+                    let q = blend.rotation::<S, P>(s, &rest_rotation, j, len);
+                    rows.store(s, (j + ch) * lanes, len, q);
                     j += len;
                 }
-                if let Some((sum, j, len)) = pending {
-                    let q = blend.rotation_finish::<S, P>(s, sum, j, len);
-                    rotations.store(s, (j + ch) * lanes, len, q);
-                }
-                let mut linear = RowsMut::new([
+                let mut rows = RowsMut::new([
                     &mut **tx, &mut **ty, &mut **tz, &mut **sx, &mut **sy, &mut **sz,
                 ]);
                 let mut j = 0;
                 while j < joints {
                     let len = if joints - j < lanes { joints - j } else { lanes };
                     let p = blend.linear::<S, P>(s, &rest_linear, j, len);
-                    linear.store(s, (j + ch) * lanes, len, p);
+                    rows.store(s, (j + ch) * lanes, len, p);
                     j += len;
                 }
             }
