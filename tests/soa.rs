@@ -88,8 +88,9 @@ fn forcing_an_unavailable_backend_is_an_error() {
 }
 
 /// Misaligned buffers: every kernel reads its input streams from slices starting 1 to 3
-/// floats (4 to 12 bytes) into their allocation, so no chunk load is 16-, 32- or 64-byte
-/// aligned, for lengths covering whole chunks and every kind of tail, and must give the bits
+/// floats (4 to 12 bytes) into their allocation (which the allocator aligns to 16 bytes on
+/// x86-64 and aarch64, so no chunk load there is 16-, 32- or 64-byte aligned), for lengths
+/// covering whole chunks and every kind of tail, and must give the bits
 /// of the run on the same data at the start of its allocation, on every backend and mode.
 /// The outputs of a few kernels (one of each output shape: quaternions, 3×3 and 3×4
 /// matrices, vectors, plain slices, Euler angles with flags) are offset the same way.
@@ -123,13 +124,11 @@ mod misaligned {
         v.iter().map(|x| canonical_bits(*x)).collect()
     }
 
+    /// A kernel call over input and output streams, as the catalogue's entries make them.
+    type Call<'a> = &'a dyn Fn(Kernels, &[&[f32]], &mut [Vec<f32>]) -> Result<(), quatlanes::Error>;
+
     /// Runs `run` on the streams at `off` and at 0 (the same values) and compares.
-    fn check_inputs(
-        name: &str,
-        inputs: usize,
-        outputs: usize,
-        run: &dyn Fn(Kernels, &[&[f32]], &mut [Vec<f32>]),
-    ) {
+    fn check_inputs(name: &str, inputs: usize, outputs: usize, run: Call<'_>) {
         let mut rng = Rng(0x5eed);
         for k in every_backend_and_mode() {
             for n in LENGTHS {
@@ -140,8 +139,8 @@ mod misaligned {
                     let plain: Vec<&[f32]> = aligned.iter().map(|v| v.as_slice()).collect();
                     let mut want = vec![vec![0.0f32; n]; outputs];
                     let mut got = vec![vec![f32::NAN; n]; outputs];
-                    run(k, &plain, &mut want);
-                    run(k, &shifted, &mut got);
+                    run(k, &plain, &mut want).unwrap();
+                    run(k, &shifted, &mut got).unwrap();
                     for (o, (g, w)) in got.iter().zip(&want).enumerate() {
                         assert_eq!(bits(g), bits(w), "{name} {k:?} n={n} offset {off}: output {o}");
                     }
@@ -153,13 +152,11 @@ mod misaligned {
     #[test]
     fn kernels_read_offset_input_slices_as_aligned_ones() {
         for e in entries() {
-            check_inputs(e.name, e.inputs, e.outputs, &|k, s, o| (e.run)(k, s, o).unwrap());
+            check_inputs(e.name, e.inputs, e.outputs, &e.run);
         }
         for order in [EulerOrder::ALL[0], EulerOrder::ALL[23]] {
             for (which, (name, i, o)) in EULER_KERNELS.iter().enumerate() {
-                check_inputs(name, *i, *o, &|k, s, out| {
-                    euler_run(which, order, k, s, out).unwrap()
-                });
+                check_inputs(name, *i, *o, &|k, s, out| euler_run(which, order, k, s, out));
             }
         }
     }
