@@ -680,6 +680,66 @@ fn orthonormalize_at_the_limits_of_the_squared_length() {
     }
 }
 
+/// Beyond the normal range of a column's squared length, as the rustdoc of `orthonormalize`
+/// documents it. Longer than `√f32::MAX ≈ 1.84e19`: ±0 in all nine entries where the
+/// reciprocal square root is exact (`1/√∞ = 0`: the deterministic mode, the scalar and
+/// simd128 fast modes), NaN in all nine where it is an estimate refined by a Newton step
+/// (`∞·0`: SSE2, AVX2, AVX-512 and NEON fast). Shorter than `√f32::MIN_POSITIVE ≈ 1.08e-19`
+/// (`|c|²` subnormal): non-finite entries in the SSE2 and AVX2 fast modes, whose estimate
+/// takes a subnormal as 0; elsewhere a gradual loss (measured on these 200 rotations: ≤ 1e-6
+/// down to 3.8e-20, 5.3e-20 for AVX-512 fast; 1.0e-3 at 1e-21 in the deterministic mode).
+#[test]
+fn orthonormalize_beyond_the_squared_length_range() {
+    let mut rng = Rng(114);
+    let rots: Vec<Mat3<f64>> =
+        (0..200).map(|_| Quat::from_xyzw(rng.unit_quat()).to_mat3()).collect();
+    let scaled = |s: f64| {
+        Soa::from_rows(&rots.iter().map(|r| cols(r).map(|v| (v * s) as f32)).collect::<Vec<_>>())
+    };
+    for k in every_backend_and_mode() {
+        let note = all_modes_note(k);
+        let fast = k.precision() == Mode::Fast;
+        let exact_rsqrt = !fast || matches!(k.backend(), Backend::Scalar | Backend::Simd128);
+        let flushing_estimate = fast && matches!(k.backend(), Backend::Sse2 | Backend::Avx2);
+        // Both ends of the normal range are accurate in every mode.
+        for s in [1.2e-19, 1.7e19] {
+            let out = orthonormalize(k, &scaled(s));
+            for (i, r) in rots.iter().enumerate() {
+                let d = diff(&out.row(i), &cols(r));
+                assert!(d <= 1e-6, "{note}: scale {s:e}, matrix {i}: {d:e} {:?}", out.row(i));
+            }
+        }
+        for s in [1.9e19, 1e20, 1e30, 1e38] {
+            let out = orthonormalize(k, &scaled(s));
+            for i in 0..out.len() {
+                let row = out.row(i);
+                if exact_rsqrt {
+                    assert!(row.iter().all(|&c| c == 0.0), "{note}: scale {s:e}: {row:?}");
+                } else {
+                    assert!(row.iter().all(|c| c.is_nan()), "{note}: scale {s:e}: {row:?}");
+                }
+            }
+        }
+        for s in [1e-19, 5e-20, 1e-21] {
+            let out = orthonormalize(k, &scaled(s));
+            let mut worst = 0.0f64;
+            for (i, r) in rots.iter().enumerate() {
+                let row = out.row(i);
+                if flushing_estimate {
+                    assert!(row.iter().any(|c| !c.is_finite()), "{note}: scale {s:e}: {row:?}");
+                } else {
+                    assert!(row.iter().all(|c| c.is_finite()), "{note}: scale {s:e}: {row:?}");
+                    worst = worst.max(diff(&row, &cols(r)));
+                }
+            }
+            if exact_rsqrt {
+                let bound = if s >= 5e-20 { 1e-6 } else { 2e-3 };
+                assert!(worst <= bound, "{note}: scale {s:e}: {worst:e}");
+            }
+        }
+    }
+}
+
 #[test]
 fn axis_rotation_edge_cases() {
     let pi = core::f32::consts::PI;

@@ -72,17 +72,25 @@ impl Kernels {
     /// Degenerate input never panics: a zero first column, or a second column parallel to
     /// the first such that `u` comes out exactly zero, gives NaN entries (in the fast mode
     /// the refined reciprocal square root may leave rounding noise in `u` instead, and the
-    /// result is then meaningless); so does a column whose squared length underflows or
-    /// overflows `f32` (shorter than about 1e-22 or longer than about 1e19), as in the f32
-    /// reference. NaN in the first column gives NaN in all nine entries, NaN in the second
-    /// the last six; an infinite component of the first column gives NaN in that entry of
-    /// `e0` (its finite entries become ±0, a finite number over an infinite length, in the
-    /// deterministic mode; NaN in the fast mode, whose `1/√∞` estimate is NaN) and in
-    /// all of `e1` and `e2`; an infinite second column gives non-finite or meaningless
-    /// entries. Never a panic. Error bound: ≤ 1e-6
-    /// absolute per entry for matrices within 0.1 per entry of a rotation (the error grows
-    /// like `1e-7 / sin α` as the angle `α` between the first two columns shrinks). In the
-    /// deterministic mode the bits are those of the f32 reference.
+    /// result is then meaningless). Columns are not rescaled. One longer than about 1.84e19
+    /// (`√f32::MAX`: `|c|²` overflows) gives ±0 in all nine entries where `1/√|c|²` is exact
+    /// (the deterministic mode on every backend, as in the f32 reference, and the scalar and
+    /// simd128 fast modes) and NaN in all nine where it is an estimate refined by a Newton
+    /// step (`∞·0`: the SSE2, AVX2, AVX-512 and NEON fast modes). One shorter than about
+    /// 1.08e-19 (`√f32::MIN_POSITIVE`: `|c|²` subnormal) gives non-finite entries in the SSE2
+    /// and AVX2 fast modes, whose estimate takes a subnormal as 0; elsewhere the accuracy
+    /// degrades gradually (measured on rotations: ≤ 1e-6 down to about 4e-20, 5.3e-20 for
+    /// AVX-512 fast; about 1e-3 at 1e-21; up to 0.6 near 5e-23, 3 for AVX-512 fast, not
+    /// orthonormal) until the squares underflow to 0, which gives NaN entries (for some
+    /// columns below about 4.5e-23, every column below about 2.6e-23). NaN in the first
+    /// column gives NaN in all nine entries, NaN in the second the last six; an infinite
+    /// component of the first column gives NaN in that entry of `e0` (its finite entries
+    /// become ±0, a finite number over an infinite length, in the deterministic mode; NaN in
+    /// the fast mode, whose `1/√∞` estimate is NaN) and in all of `e1` and `e2`; an infinite
+    /// second column gives non-finite or meaningless entries. Never a panic. Error bound:
+    /// ≤ 1e-6 absolute per entry for matrices within 0.1 per entry of a rotation (the error
+    /// grows like `1e-7 / sin α` as the angle `α` between the first two columns shrinks). In
+    /// the deterministic mode the bits are those of the f32 reference.
     pub fn orthonormalize(&self, m: Mat3s<'_>, out: Mat3sMut<'_>) -> Result<(), Error> {
         expect_len("out", m.len(), out.len())?;
         self.run(Orthonormalize { m, out });
