@@ -671,6 +671,125 @@ fn mat3_to_euler_entries_whose_sum_overflows_give_nan() {
     }
 }
 
+type Rows = [[f64; 3]; 3];
+
+fn mul3(a: &Rows, b: &Rows) -> Rows {
+    core::array::from_fn(|i| core::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum()))
+}
+
+fn transpose3(a: &Rows) -> Rows {
+    core::array::from_fn(|i| core::array::from_fn(|j| a[j][i]))
+}
+
+/// The rotation nearest to `m` in the Frobenius norm, in f64: the polar factor `Q` (Newton's
+/// `X ← (X + X⁻ᵀ)/2`) if `det m > 0`; otherwise `Q (I − 2vvᵀ)`, `v` the eigenvector of the
+/// smallest eigenvalue of `QᵀM` (cyclic Jacobi), which flips the smallest singular value.
+fn nearest_rotation(m: &Rows) -> Rows {
+    let mut x = *m;
+    for _ in 0..100 {
+        let it = transpose3(&Mat3::from_rows(x).inverse().m);
+        let next: Rows =
+            core::array::from_fn(|i| core::array::from_fn(|j| 0.5 * (x[i][j] + it[i][j])));
+        let step = Mat3::from_rows(next).max_abs_diff(&Mat3::from_rows(x));
+        x = next;
+        if step < 1e-15 {
+            break;
+        }
+    }
+    if Mat3::from_rows(*m).determinant() > 0.0 {
+        return x;
+    }
+    let h = mul3(&transpose3(&x), m);
+    let mut h: Rows = core::array::from_fn(|i| core::array::from_fn(|j| 0.5 * (h[i][j] + h[j][i])));
+    let mut v = Mat3::<f64>::identity().m;
+    for _ in 0..30 {
+        for (p, q) in [(0, 1), (0, 2), (1, 2)] {
+            if h[p][q] == 0.0 {
+                continue;
+            }
+            let theta = (h[q][q] - h[p][p]) / (2.0 * h[p][q]);
+            let t = if theta == 0.0 {
+                1.0
+            } else {
+                theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt())
+            };
+            let c = 1.0 / (t * t + 1.0).sqrt();
+            let mut g = Mat3::<f64>::identity().m;
+            (g[p][p], g[q][q], g[p][q], g[q][p]) = (c, c, t * c, -t * c);
+            h = mul3(&transpose3(&g), &mul3(&h, &g));
+            v = mul3(&v, &g);
+        }
+    }
+    let k = (0..3).min_by(|&a, &b| h[a][a].total_cmp(&h[b][b])).unwrap();
+    let e = [v[0][k], v[1][k], v[2][k]];
+    let flip: Rows = core::array::from_fn(|i| {
+        core::array::from_fn(|j| f64::from(u8::from(i == j)) - 2.0 * e[i] * e[j])
+    });
+    mul3(&x, &flip)
+}
+
+/// `mat3_to_euler` of matrices that are not rotations, as documented: with `d` the max-abs
+/// entry of `m − R`, `R` the rotation nearest to `m` (Frobenius; the polar factor when
+/// `det m > 0`), the rotation rebuilt from the angles is within `2e-6 + 6·d` of `m`, and
+/// within `2e-6 + 4.5·d` while `d ≤ 0.01`. Inputs, every order, backend and mode: rotations
+/// (a quarter of them near gimbal lock) with every entry moved by up to `δ`, `δ` log-uniform
+/// in `[1e-7, 0.5]`; matrices with entries uniform in `[−1, 1]`; rotations scaled by
+/// `10^U(−1, 1)`. Measured on such inputs (another seed, all 24 orders): `(rebuilt − 2e-6)/d`
+/// at most 3.03 for the perturbed rotations, 3.29 for the random matrices, 1.00 for the scaled
+/// rotations (the factor tends to 4 for
+/// small `d` only at adversarial perturbations near gimbal lock, found by a search, not here).
+#[test]
+fn mat3_to_euler_of_non_orthogonal_matrices_rebuilds_near_them() {
+    let mut rng = Rng(118);
+    let n = common::samples(2000);
+    for order in EulerOrder::ALL {
+        let mats: Vec<Rows> = (0..n)
+            .map(|i| {
+                let rot = if i % 8 == 1 {
+                    r::euler_to_mat3(order, near_lock_angles(&mut rng, order)).m
+                } else {
+                    let [x, y, z, w] = rng.unit_quat();
+                    Quat::new(w, x, y, z).to_mat3().m
+                };
+                let m: Rows = match i % 4 {
+                    0 | 1 => {
+                        let delta = 10f64.powf(rng.uniform(-7.0, -0.3));
+                        rot.map(|row| row.map(|v| v + rng.uniform(-delta, delta)))
+                    }
+                    2 => [[0.0; 3]; 3].map(|row| row.map(|_| rng.uniform(-1.0, 1.0))),
+                    _ => {
+                        let s = 10f64.powf(rng.uniform(-1.0, 1.0));
+                        rot.map(|row| row.map(|v| v * s))
+                    }
+                };
+                m.map(|row| row.map(|v| f64::from(v as f32)))
+            })
+            .filter(|m| Mat3::from_rows(*m).determinant().abs() > 1e-3)
+            .collect();
+        let dist: Vec<f64> = mats
+            .iter()
+            .map(|m| Mat3::from_rows(*m).max_abs_diff(&Mat3::from_rows(nearest_rotation(m))))
+            .collect();
+        let soa =
+            Soa::from_rows(&mats.iter().map(|m| mat32(&Mat3::from_rows(*m))).collect::<Vec<_>>());
+        for k in every_backend_and_mode() {
+            let (a, _) = from_mat3(k, order, &soa);
+            for (i, m) in mats.iter().enumerate() {
+                let got = a.row(i);
+                assert_ranges(order, got, &|| format!("{k:?} {order} matrix {i}"));
+                let rebuilt =
+                    r::euler_to_mat3(order, angles64(got)).max_abs_diff(&Mat3::from_rows(*m));
+                let d = dist[i];
+                let factor = if d <= 0.01 { 4.5 } else { 6.0 };
+                assert!(
+                    rebuilt <= REBUILT_BOUND + factor * d,
+                    "{k:?} {order} matrix {i} {m:?}: rebuilt off by {rebuilt:e}, d = {d:e}"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn mismatched_lengths_are_errors_and_write_nothing() {
     let order = EulerOrder::ALL[5];

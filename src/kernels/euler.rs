@@ -662,7 +662,12 @@ impl Kernels {
     ///
     /// Error against the f64 reference on the same entries, both modes: ≤ 2e-6 rad per angle
     /// while `b` is at least 0.1 rad from lock; everywhere, the matrix rebuilt from the
-    /// angles is within 2e-6 of `m` (max abs entry) plus `m`'s own distance from a rotation.
+    /// angles is within 2e-6 of `m` (max abs entry) for a rotation `m`. For any other `m`,
+    /// with `d` the max abs entry of `m − R`, `R` the rotation nearest to `m` (Frobenius; the
+    /// polar factor when `det m > 0`): within `2e-6 + 4.5·d` while `d ≤ 0.01`, and within
+    /// `2e-6 + 6·d` for any `d`. Measured: about `3·d` for perturbed rotations and random
+    /// matrices, `d` for a uniformly scaled rotation; the factor tends to 4 as `d → 0` at
+    /// worst (perturbations found by a search near gimbal lock), about 5 near `d = 0.5`.
     /// `angles` and `gimbal` must have the length of `m` ([`Error::LengthMismatch`]
     /// otherwise, before anything is written).
     pub fn mat3_to_euler(
