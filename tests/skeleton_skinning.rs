@@ -997,6 +997,61 @@ fn dual_quat_palette_drops_scale_and_shear() {
     assert!(compared > 10 * skipped, "{compared} compared, {skipped} near a tie");
 }
 
+/// A uniform scale is not dropped either: `mat3_to_quat`'s `1 + trace` does not scale with the
+/// matrix, so `DualQuatPaletteJob` of `s·Rz(90°)` gives the unit quaternion of a different
+/// angle, as the job's rustdoc says: `2·Rz(90°)` gives the real part `(0, 0, 0.8, 0.6)`
+/// (106.26° about z), `0.5·Rz(90°)` gives `(0, 0, 2/√13, 3/√13) ≈ (0, 0, 0.5547, 0.8321)`
+/// (67.38°). Rotations by 0 and π come through a positive uniform scale unchanged (`2·I`
+/// gives the identity, `2·Rz(180°)` gives `(0, 0, 1, 0)`). The translation is kept in every
+/// case. Every backend and mode, and the f64 reference's `dual_quat_from_rigid`.
+#[test]
+fn dual_quat_palette_distorts_the_rotation_of_a_uniformly_scaled_matrix() {
+    let affine = |l: [f32; 9]| {
+        let mut a = [0.0; 12];
+        a[..9].copy_from_slice(&l);
+        a[9..].copy_from_slice(&[1.0, -2.0, 3.0]);
+        PaletteMatrix::from_affine(a)
+    };
+    // Column-major linear parts: s·Rz(90°) takes x to s·y and y to −s·x.
+    let rz90 = |s: f32| affine([0.0, s, 0.0, -s, 0.0, 0.0, 0.0, 0.0, s]);
+    let palette = [
+        rz90(2.0),
+        rz90(0.5),
+        affine([2.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0, 2.0]),
+        affine([-2.0, 0.0, 0.0, 0.0, -2.0, 0.0, 0.0, 0.0, 2.0]),
+        rz90(1.0),
+    ];
+    let h = core::f64::consts::FRAC_1_SQRT_2;
+    let want: [[f64; 4]; 5] = [
+        [0.0, 0.0, 0.8, 0.6],
+        [0.0, 0.0, 2.0 / 13f64.sqrt(), 3.0 / 13f64.sqrt()],
+        [0.0, 0.0, 0.0, 1.0],
+        [0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, h, h],
+    ];
+    let t = Vec3::new(1.0, -2.0, 3.0);
+    // The f64 reference does the same.
+    for (p, w) in palette.iter().zip(&want) {
+        let real = reference::dual_quat_from_rigid(&mat_of(p)).real;
+        assert!(real.max_abs_diff(Quat::from_xyzw(*w)) <= 1e-12, "reference: {real:?}");
+    }
+    for k in every_backend_and_mode() {
+        let dq = dq_palette_of(k, &palette);
+        for (j, (g, w)) in dq.iter().zip(&want).enumerate() {
+            let g = dq_of(g);
+            let e = g.real.max_abs_diff(Quat::from_xyzw(*w));
+            assert!(e <= 1e-6, "{k:?} {j}: real part {:?}, want {w:?}", g.real);
+            let tt = g.dual * g.real.conjugate();
+            let got_t = Vec3::new(2.0 * tt.x, 2.0 * tt.y, 2.0 * tt.z);
+            assert!(got_t.max_abs_diff(t) <= 4e-6, "{k:?} {j}: translation {got_t:?}");
+        }
+        // The angles: 2·atan2(|v|, w).
+        let angle = |j: usize| 2.0 * f64::from(dq[j].real()[2]).atan2(f64::from(dq[j].real()[3]));
+        assert!((angle(0).to_degrees() - 106.26).abs() < 0.01, "{k:?}: {}", angle(0).to_degrees());
+        assert!((angle(1).to_degrees() - 67.38).abs() < 0.01, "{k:?}: {}", angle(1).to_degrees());
+    }
+}
+
 /// The normal palette is the cofactor matrix over the determinant: a singular linear part
 /// (rank 2, rank 1, zero, and columns `a, b, a + b` with every entry non-zero, all exactly
 /// singular in f32) gives ±∞ or NaN in every linear entry (`c/0`, `0/0`), never a panic;

@@ -195,8 +195,11 @@ impl<F: Float> Quat<F> {
     ///
     /// The result is normalised, so a slightly non-orthogonal matrix (say `R + E` with small
     /// `E`) gives a unit quaternion within `O(‖E‖)` of the rotation's — not the exact nearest
-    /// rotation; orthonormalise first if that matters. A scaled matrix gives the rotation of
-    /// its scaled-out version only if the scale is uniform and positive. NaN entries give NaN.
+    /// rotation; orthonormalise first if that matters. A scaled matrix does not give the
+    /// rotation of its scaled-out version, not even for a uniform positive scale `s`: the
+    /// `1 + trace` term does not scale, so `2·Rz(90°)` gives `(x, y, z, w) = (0, 0, 0.8, 0.6)`
+    /// (106.3° about z) and `0.5·Rz(90°)` gives `(0, 0, 0.5547, 0.8321)` (67.4°); only rotations
+    /// by 0 or π survive. NaN entries give NaN.
     pub fn from_mat3(r: &Mat3<F>) -> Self {
         let m = &r.m;
         let (one, quarter) = (F::ONE, F::HALF * F::HALF);

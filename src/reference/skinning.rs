@@ -130,9 +130,11 @@ pub fn skin_lbs<F: Float>(
 
 /// The unit dual quaternion of a rigid palette matrix `[[R, t], [0, 1]]`: rotation
 /// [`Quat::from_mat3`]`(R)` (which picks `w ≥ 0`) followed by translation `t`, via
-/// [`DualQuat::from_rotation_translation`]. Precondition (not checked): `R` is a rotation;
-/// scale and shear are not representable and are lost (a uniform positive scale is dropped,
-/// anything else gives the rotation of a normalised, only roughly nearest, quaternion).
+/// [`DualQuat::from_rotation_translation`]. Precondition (not checked): `R` is a rotation.
+/// Scale and shear are not representable and are not factored out: a scaled or sheared `R`
+/// gives a unit dual quaternion with translation `t` but a distorted rotation, even for a
+/// uniform positive scale (`2·Rz(90°)` gives the rotation by 106.3° about z, `0.5·Rz(90°)`
+/// 67.4°; see [`Quat::from_mat3`]).
 pub fn dual_quat_from_rigid<F: Float>(m: &Mat4<F>) -> DualQuat<F> {
     DualQuat::from_rotation_translation(Quat::from_mat3(&affine_linear(m)), affine_translation(m))
 }

@@ -18,10 +18,14 @@ use core::mem::MaybeUninit;
 /// [`Kernels::mat3_to_quat`]) and `t` its translation — the batched
 /// [`reference::dual_quat_palette`](crate::reference::dual_quat_palette).
 ///
-/// Only the rigid part is kept: a dual quaternion cannot represent scale or shear, so they
-/// are **dropped** (a uniform positive scale cleanly; anything else leaves the rotation of a
-/// normalised, only roughly nearest, quaternion). Skin with [`LbsJob`](super::LbsJob) if the
-/// palette scales.
+/// The palette must be rigid for the records to carry its rotations: a dual quaternion
+/// cannot represent scale or shear, and they are not factored out first. A scaled or sheared
+/// entry gives a unit dual quaternion with the entry's translation but a distorted rotation,
+/// even for a uniform positive scale, since the `1 + trace` of the matrix → quaternion
+/// formula does not scale with the matrix: `2·Rz(90°)` gives the real part
+/// `(0, 0, 0.8, 0.6)`, 106.3° about z, and `0.5·Rz(90°)` gives `(0, 0, 0.5547, 0.8321)`,
+/// 67.4°; only rotations by 0 or π come through a positive uniform scale unchanged. Skin with
+/// [`LbsJob`](super::LbsJob) if the palette scales, or remove the scale first.
 ///
 /// # Errors (from [`validate`](Self::validate), before anything is written)
 /// - [`Error::LengthMismatch`] naming `"dual_quats"` if it is not as long as `palette`.
