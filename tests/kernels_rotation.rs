@@ -834,7 +834,17 @@ fn orthonormalize_edge_cases() {
                 assert!(out.row(i).iter().any(|c| c.is_nan()), "{note}: {i}: {:?}", out.row(i));
             }
         }
-        let _ = out.row(6);
+        // An infinite entry of the first column: NaN there, ±0 in the column's finite
+        // entries where 1/√∞ is exactly 0 (NaN from the refined SIMD estimates), NaN in the
+        // other two columns.
+        let row = out.row(6);
+        let exact_rsqrt = k.precision() == Mode::Deterministic
+            || matches!(k.backend(), Backend::Scalar | Backend::Simd128);
+        assert!(row[0].is_nan(), "{note}: {row:?}");
+        for c in &row[1..3] {
+            assert!(if exact_rsqrt { *c == 0.0 } else { c.is_nan() }, "{note}: {row:?}");
+        }
+        assert!(row[3..].iter().all(|c| c.is_nan()), "{note}: {row:?}");
     }
 }
 

@@ -934,7 +934,7 @@ fn nan_palette_entries_reach_only_the_vertices_that_name_their_joint() {
 /// reference's `dual_quat_from_rigid` on the same matrix (away from ties in Shepperd's
 /// choice, where f32 and f64 may pick different candidates).
 #[test]
-fn dual_quat_palette_drops_scale_and_shear() {
+fn dual_quat_palette_of_scaled_or_sheared_entries_is_rigid() {
     let mut rng = Rng(41);
     let n = 600;
     let palette: Vec<PaletteMatrix> = (0..n)

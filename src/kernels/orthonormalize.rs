@@ -85,8 +85,9 @@ impl Kernels {
     /// columns below about 4.5e-23, every column below about 2.6e-23). NaN in the first
     /// column gives NaN in all nine entries, NaN in the second the last six; an infinite
     /// component of the first column gives NaN in that entry of `e0` (its finite entries
-    /// become ±0, a finite number over an infinite length, in the deterministic mode; NaN in
-    /// the fast mode, whose `1/√∞` estimate is NaN) and in all of `e1` and `e2`; an infinite
+    /// become ±0, a finite number over an infinite length, in the deterministic mode and the
+    /// scalar and simd128 fast modes; NaN in the SSE2, AVX2, AVX-512 and NEON fast modes,
+    /// whose refined `1/√∞` estimate is `0·∞`) and in all of `e1` and `e2`; an infinite
     /// second column gives non-finite or meaningless entries. Never a panic. Error bound:
     /// ≤ 1e-6 absolute per entry for matrices within 0.1 per entry of a rotation (the error
     /// grows like `1e-7 / sin α` as the angle `α` between the first two columns shrinks). In
