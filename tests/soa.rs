@@ -149,7 +149,12 @@ mod misaligned {
         }
     }
 
+    // Not under miri (which runs this file for its containers): there the fast mode's
+    // estimate instructions return randomised approximations, so two runs of one input
+    // differ, and the lengths × offsets × kernels take ten minutes; the offset loads and
+    // stores are the unaligned ones tests/miri.rs checks with exactly sized buffers.
     #[test]
+    #[cfg_attr(miri, ignore)]
     fn kernels_read_offset_input_slices_as_aligned_ones() {
         for e in entries() {
             check_inputs(e.name, e.inputs, e.outputs, &e.run);
@@ -212,6 +217,7 @@ mod misaligned {
     }
 
     #[test]
+    #[cfg_attr(miri, ignore)] // as above
     fn kernels_write_offset_output_slices_as_aligned_ones() {
         let mut rng = Rng(0xa119);
         for k in every_backend_and_mode() {

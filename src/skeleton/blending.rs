@@ -425,7 +425,8 @@ impl<L: LayerSource> BlendChunk<'_, L> {
         }
     }
 
-    /// The blended rotations of joints `j..j + len` from their `sum`: the normalisation (the rest pose where the layers' weight is 0), then the additive layers.
+    /// The blended rotations of joints `j..j + len` from their `sum`: the normalisation (the
+    /// rest pose where the layers' weight is 0), then the additive layers.
     #[inline(always)]
     pub(super) fn rotation_finish<S: Simd, P: Precision>(
         &self,
