@@ -647,17 +647,31 @@ fn mat3_to_quat_overflows_beyond_1e18() {
     }
 }
 
+/// `n` random rotations (the same ones for every call of the same `n`).
+fn random_rotations(n: usize) -> Vec<Mat3<f64>> {
+    let mut rng = Rng(114);
+    (0..n).map(|_| Quat::from_xyzw(rng.unit_quat()).to_mat3()).collect()
+}
+
+/// `rots` with every entry multiplied by `s`, as f32 matrices.
+fn scaled_columns(rots: &[Mat3<f64>], s: f64) -> Soa<9> {
+    Soa::from_rows(&rots.iter().map(|r| cols(r).map(|v| (v * s) as f32)).collect::<Vec<_>>())
+}
+
+/// Whether `k`'s reciprocal square root is exact (`1/√∞ = 0`): the deterministic mode, and
+/// the fast modes of the backends without an estimate instruction.
+fn exact_rsqrt(k: Kernels) -> bool {
+    k.precision() == Mode::Deterministic
+        || matches!(k.backend(), Backend::Scalar | Backend::Simd128)
+}
+
 /// `orthonormalize` normalises each column by `1/√(v·v)` in f32: columns from 1e-18 to 1e18
 /// long (squared lengths normal floats) still give the rotation; a column shorter than
 /// about 1e-22, whose squared length underflows to zero, gives NaN.
 #[test]
 fn orthonormalize_at_the_limits_of_the_squared_length() {
-    let mut rng = Rng(114);
-    let rots: Vec<Mat3<f64>> =
-        (0..20).map(|_| Quat::from_xyzw(rng.unit_quat()).to_mat3()).collect();
-    let scaled = |s: f64| {
-        Soa::from_rows(&rots.iter().map(|r| cols(r).map(|v| (v * s) as f32)).collect::<Vec<_>>())
-    };
+    let rots = random_rotations(20);
+    let scaled = |s: f64| scaled_columns(&rots, s);
     for k in every_backend_and_mode() {
         let note = all_modes_note(k);
         for s in [1e-18, 1e-10, 1e10, 1e18] {
@@ -690,16 +704,12 @@ fn orthonormalize_at_the_limits_of_the_squared_length() {
 /// down to 3.8e-20, 5.3e-20 for AVX-512 fast; 1.0e-3 at 1e-21 in the deterministic mode).
 #[test]
 fn orthonormalize_beyond_the_squared_length_range() {
-    let mut rng = Rng(114);
-    let rots: Vec<Mat3<f64>> =
-        (0..200).map(|_| Quat::from_xyzw(rng.unit_quat()).to_mat3()).collect();
-    let scaled = |s: f64| {
-        Soa::from_rows(&rots.iter().map(|r| cols(r).map(|v| (v * s) as f32)).collect::<Vec<_>>())
-    };
+    let rots = random_rotations(200);
+    let scaled = |s: f64| scaled_columns(&rots, s);
     for k in every_backend_and_mode() {
         let note = all_modes_note(k);
         let fast = k.precision() == Mode::Fast;
-        let exact_rsqrt = !fast || matches!(k.backend(), Backend::Scalar | Backend::Simd128);
+        let exact_rsqrt = exact_rsqrt(k);
         let flushing_estimate = fast && matches!(k.backend(), Backend::Sse2 | Backend::Avx2);
         // Both ends of the normal range are accurate in every mode.
         for s in [1.2e-19, 1.7e19] {
@@ -838,8 +848,7 @@ fn orthonormalize_edge_cases() {
         // entries where 1/√∞ is exactly 0 (NaN from the refined SIMD estimates), NaN in the
         // other two columns.
         let row = out.row(6);
-        let exact_rsqrt = k.precision() == Mode::Deterministic
-            || matches!(k.backend(), Backend::Scalar | Backend::Simd128);
+        let exact_rsqrt = exact_rsqrt(k);
         assert!(row[0].is_nan(), "{note}: {row:?}");
         for c in &row[1..3] {
             assert!(if exact_rsqrt { *c == 0.0 } else { c.is_nan() }, "{note}: {row:?}");
