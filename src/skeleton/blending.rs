@@ -346,6 +346,15 @@ pub(super) struct RotationSum<V> {
     rest: Option<[V; 4]>,
 }
 
+/// [`BlendChunk::weights`]' result for a chunk: the layers' total weight, `max(total,
+/// threshold)` and its reciprocal.
+#[derive(Clone, Copy)]
+pub(super) struct ChunkWeights<V> {
+    total: V,
+    denom: V,
+    inv: V,
+}
+
 /// What both loops of [`Blend`] need for a chunk (and the crowd frame's per-character
 /// blend, which supplies its rows itself).
 pub(super) struct BlendChunk<'a, L> {
@@ -359,28 +368,14 @@ pub(super) struct BlendChunk<'a, L> {
 }
 
 impl<L: LayerSource> BlendChunk<'_, L> {
-    /// The blended rotations of joints `j..j + len`: [`rotation_sum`](Self::rotation_sum),
-    /// then [`rotation_finish`](Self::rotation_finish), for loops that do not pipeline them
-    /// (the crowd frame's per-character blend: with four chunks of a 64-joint character, the
-    /// pipelined form measured 1–3 % slower with AVX-512, 2–4 % faster with AVX2 and SSE2).
-    #[inline(always)]
-    pub(super) fn rotation<S: Simd, P: Precision>(
-        &self,
-        s: S,
-        rest: &Rows<'_, 4>,
-        j: usize,
-        len: usize,
-    ) -> [S::V; 4] {
-        let sum = self.rotation_sum::<S, P>(s, rest, j, len);
-        self.rotation_finish::<S, P>(s, sum, j, len)
-    }
-
     /// The blended rotations of joints `j..j + len`, first part: the layers' weighted sum,
     /// each term in the hemisphere of the sum so far, with the rest pose's share below the
     /// threshold. Loops run it a chunk ahead of [`rotation_finish`](Self::rotation_finish)
     /// (software pipelining), so that the normalisation's square root and division, at the
     /// end of a long chain, run beside the next chunk's sampling and sum instead of holding
-    /// up the out-of-order window: about 6 % of a blend of two sampled clips.
+    /// up the out-of-order window: about 6 % of a blend of two sampled clips. (The crowd
+    /// frame, four chunks per character, runs a chunk's translations and scales between its
+    /// sum and finish instead.)
     #[inline(always)]
     pub(super) fn rotation_sum<S: Simd, P: Precision>(
         &self,
@@ -389,13 +384,40 @@ impl<L: LayerSource> BlendChunk<'_, L> {
         j: usize,
         len: usize,
     ) -> RotationSum<S::V> {
+        self.rotation_sum_with::<S, P>(s, rest, j, len, self.weights::<S, P>(s, j, len))
+    }
+
+    /// The layers' total weight at joints `j..j + len`, with the blend's denominator
+    /// (`max(total, threshold)`) and its reciprocal: `None` if no layer has a non-zero
+    /// weight. The crowd frame, whose layers weigh the same at every joint of a character,
+    /// computes them once per character instead of once per chunk (its `_with` calls).
+    #[inline(always)]
+    pub(super) fn weights<S: Simd, P: Precision>(
+        &self,
+        s: S,
+        j: usize,
+        len: usize,
+    ) -> Option<ChunkWeights<S::V>> {
+        let total = total_weight(s, self.layers, j, len)?;
+        let denom = total.max(s.splat(self.threshold));
+        Some(ChunkWeights { total, denom, inv: P::recip(denom) })
+    }
+
+    /// [`rotation_sum`](Self::rotation_sum) with the chunk's [`weights`](Self::weights).
+    #[inline(always)]
+    pub(super) fn rotation_sum_with<S: Simd, P: Precision>(
+        &self,
+        s: S,
+        rest: &Rows<'_, 4>,
+        j: usize,
+        len: usize,
+        weights: Option<ChunkWeights<S::V>>,
+    ) -> RotationSum<S::V> {
         let zero = s.splat(0.0);
-        match total_weight(s, self.layers, j, len) {
+        match weights {
             None => RotationSum { q: rest.load(s, j, len), total: None, rest: None },
-            Some(total) => {
+            Some(ChunkWeights { total, denom, inv }) => {
                 let threshold = s.splat(self.threshold);
-                let denom = total.max(threshold);
-                let inv = P::recip(denom);
                 let mut q = [zero; 4];
                 let mut first = true;
                 for l in self.layers.iter().filter(|l| l.weight() != 0.0) {
@@ -472,13 +494,24 @@ impl<L: LayerSource> BlendChunk<'_, L> {
         j: usize,
         len: usize,
     ) -> [S::V; 6] {
+        self.linear_with::<S, P>(s, rest, j, len, self.weights::<S, P>(s, j, len))
+    }
+
+    /// [`linear`](Self::linear) with the chunk's [`weights`](Self::weights).
+    #[inline(always)]
+    pub(super) fn linear_with<S: Simd, P: Precision>(
+        &self,
+        s: S,
+        rest: &Rows<'_, 6>,
+        j: usize,
+        len: usize,
+        weights: Option<ChunkWeights<S::V>>,
+    ) -> [S::V; 6] {
         let zero = s.splat(0.0);
-        let mut p = match total_weight(s, self.layers, j, len) {
+        let mut p = match weights {
             None => rest.load(s, j, len),
-            Some(total) => {
+            Some(ChunkWeights { total, denom, inv }) => {
                 let threshold = s.splat(self.threshold);
-                let denom = total.max(threshold);
-                let inv = P::recip(denom);
                 let mut p = [zero; 6];
                 let mut first = true;
                 for l in self.layers.iter().filter(|l| l.weight() != 0.0) {

@@ -115,24 +115,29 @@ impl CrowdPoses<'_> {
                     threshold,
                     rest_needed: !reached,
                 };
+                // The character's weights are the same at all its joints: their total and
+                // reciprocal once, not once per chunk.
+                let weights = blend.weights::<S, P>(s, 0, lanes);
                 // Row `ch` of joint chunk `j`'s block: floats `(j + ch) · LANES` on.
                 let [tx, ty, tz, rx, ry, rz, rw, sx, sy, sz] = &mut stage;
-                let mut rows = RowsMut::new([&mut **rx, &mut **ry, &mut **rz, &mut **rw]);
-                let mut j = 0;
-                while j < joints {
-                    let len = if joints - j < lanes { joints - j } else { lanes };
-                    let q = blend.rotation::<S, P>(s, &rest_rotation, j, len);
-                    rows.store(s, (j + ch) * lanes, len, q);
-                    j += len;
-                }
-                let mut rows = RowsMut::new([
+                let mut rotations = RowsMut::new([&mut **rx, &mut **ry, &mut **rz, &mut **rw]);
+                let mut linear = RowsMut::new([
                     &mut **tx, &mut **ty, &mut **tz, &mut **sx, &mut **sy, &mut **sz,
                 ]);
+                // One loop, each chunk's translations and scales between its rotations' sum
+                // and their normalisation: independent work beside the sum's long chain.
+                // With the weights once per character, against per-chunk weights and a
+                // rotation loop then a linear one (1 000 × 64, side by side): 2 % faster with
+                // AVX-512, 6 % with AVX2, 7 % with SSE2. Finishing each chunk's rotations a
+                // chunk later instead (as `BlendingJob` does) was 5 % slower with AVX-512.
                 let mut j = 0;
                 while j < joints {
                     let len = if joints - j < lanes { joints - j } else { lanes };
-                    let p = blend.linear::<S, P>(s, &rest_linear, j, len);
-                    rows.store(s, (j + ch) * lanes, len, p);
+                    let sum = blend.rotation_sum_with::<S, P>(s, &rest_rotation, j, len, weights);
+                    let p = blend.linear_with::<S, P>(s, &rest_linear, j, len, weights);
+                    linear.store(s, (j + ch) * lanes, len, p);
+                    let q = blend.rotation_finish::<S, P>(s, sum, j, len);
+                    rotations.store(s, (j + ch) * lanes, len, q);
                     j += len;
                 }
             }
