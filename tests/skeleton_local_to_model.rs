@@ -452,8 +452,12 @@ fn validation_errors() {
     );
     let too_many = vec![NO_PARENT; quatlanes::skeleton::MAX_JOINTS + 1];
     assert_eq!(Skeleton::new(&too_many).unwrap_err(), Error::TooManyJoints { count: 65_536 });
-    let max = vec![NO_PARENT; quatlanes::skeleton::MAX_JOINTS];
-    assert!(Skeleton::new(&max).is_ok());
+    // Not under miri: building 65 535 joints took 45 s of its CI time there, and
+    // `Skeleton::new` has no `unsafe` (natively and on the cross targets it runs).
+    if !cfg!(miri) {
+        let max = vec![NO_PARENT; quatlanes::skeleton::MAX_JOINTS];
+        assert!(Skeleton::new(&max).is_ok());
+    }
     let names = ["a", "b"];
     let sk = Skeleton::new(&[NO_PARENT, 0]).unwrap();
     assert!(sk.with_names(&names[..1]).is_err());
