@@ -57,9 +57,8 @@ pub(crate) struct Segment {
     step: usize,
     /// The fraction `s ∈ [0, 1]` of the way from `k0` to `k1`.
     s: f32,
-    /// Hermite weights `[2s³ − 3s² + 1, d(s³ − 2s² + s), −2s³ + 3s², d(s³ − s²)]` of `vₖ`,
-    /// `bₖ`, `vₖ₊₁`, `aₖ₊₁` (`d` the key interval).
-    hermite: [f32; 4],
+    /// The key interval `t₁ − t₀` (0 at or outside the ends), for [`hermite`](Self::hermite).
+    d: f32,
 }
 
 impl Segment {
@@ -74,18 +73,12 @@ impl Segment {
             Wrap::Loop => wrap_time(time, first, last),
         };
         if n < 2 || t <= first {
-            return Segment { k0: 0, k1: 0, step: 0, s: 0.0, hermite: [1.0, 0.0, 0.0, 0.0] };
+            return Segment { k0: 0, k1: 0, step: 0, s: 0.0, d: 0.0 };
         }
         if t >= last {
             // The last key itself (as a segment from it to itself), so that every formula gives
             // it exactly: slerp at the end of a segment would give its shortest-path sign.
-            return Segment {
-                k0: n - 1,
-                k1: n - 1,
-                step: n - 1,
-                s: 0.0,
-                hermite: [1.0, 0.0, 0.0, 0.0],
-            };
+            return Segment { k0: n - 1, k1: n - 1, step: n - 1, s: 0.0, d: 0.0 };
         }
         // first < t < last, so 1 ≤ i ≤ n − 1.
         let i = key_after(times, t, first, last);
@@ -95,14 +88,18 @@ impl Segment {
         // In [0, 1]: `t − t0 ≥ 0`, and an overflow to ∞/∞ = NaN is taken to 1 by `min`
         // (sampling relies on it: `SlerpUnit`).
         let s = ((t - t0) / d).min(1.0);
+        Segment { k0: i - 1, k1: i, step: i - 1, s, d }
+    }
+
+    /// Hermite weights `[2s³ − 3s² + 1, d(s³ − 2s² + s), −2s³ + 3s², d(s³ − s²)]` of `vₖ`,
+    /// `bₖ`, `vₖ₊₁`, `aₖ₊₁`: `[1, 0, 0, 0]` at or outside the ends (`s = d = 0`). Computed
+    /// where CUBICSPLINE needs them, not by every key search (a crowd frame makes one per
+    /// character and layer, nearly always for LINEAR clips).
+    #[inline(always)]
+    fn hermite(&self) -> [f32; 4] {
+        let (s, d) = (self.s, self.d);
         let (s2, s3) = (s * s, s * s * s);
-        let hermite = [
-            2.0 * s3 - 3.0 * s2 + 1.0,
-            d * (s3 - 2.0 * s2 + s),
-            -2.0 * s3 + 3.0 * s2,
-            d * (s3 - s2),
-        ];
-        Segment { k0: i - 1, k1: i, step: i - 1, s, hermite }
+        [2.0 * s3 - 3.0 * s2 + 1.0, d * (s3 - 2.0 * s2 + s), -2.0 * s3 + 3.0 * s2, d * (s3 - s2)]
     }
 
     /// The fraction `s ∈ [0, 1]` of the way from the earlier key to the next.
@@ -654,7 +651,7 @@ fn cubic<S: Simd, P: Precision, const C: usize>(
     let b0 = key::<S, C>(s, ch.out_tangents, stride, seg.k0, j, len);
     let v1 = key::<S, C>(s, ch.values, stride, seg.k1, j, len);
     let a1 = key::<S, C>(s, ch.in_tangents, stride, seg.k1, j, len);
-    hermite::<S, P, C>(s, seg.hermite, v0, b0, v1, a1)
+    hermite::<S, P, C>(s, seg.hermite(), v0, b0, v1, a1)
 }
 
 /// Translation or scale for joints `j..j + len`.
