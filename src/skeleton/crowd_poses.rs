@@ -129,7 +129,7 @@ impl CrowdPoses<'_> {
                 // With the weights once per character, against per-chunk weights and a
                 // rotation loop then a linear one (1 000 × 64, side by side): 2 % faster with
                 // AVX-512, 6 % with AVX2, 7 % with SSE2. Finishing each chunk's rotations a
-                // chunk later instead (as `BlendingJob` does) was 5 % slower with AVX-512.
+                // chunk later instead (as `BlendingJob` does) was 7 % slower with AVX-512.
                 let mut j = 0;
                 while j < joints {
                     let len = if joints - j < lanes { joints - j } else { lanes };
