@@ -8,7 +8,8 @@
 //! Labels: a backend's name is that backend forced, deterministic; `dispatched` the best
 //! backend, deterministic; `…-fast` the same in the fast mode; `reference` the scalar
 //! reference path in f32 (where it is cheap enough to run); `glam` a plain loop over glam's
-//! AoS types.
+//! AoS types; `memory-floor` (crowd frame) only the memory traffic no frame avoids, with no
+//! arithmetic.
 
 use criterion::measurement::{Measurement, ValueFormatter};
 use criterion::{
@@ -132,6 +133,23 @@ impl GlamClip {
         let i = self.times.partition_point(|x| *x <= t).clamp(1, n - 1);
         let (t0, t1) = (self.times[i - 1], self.times[i]);
         (i - 1, i, (t - t0) / (t1 - t0))
+    }
+
+    /// The keys as flat floats, key-major, ten per joint: per key the bytes of the crate's
+    /// clips (which keep each channel's rows apart).
+    fn key_floats(&self) -> Vec<f32> {
+        self.keys
+            .iter()
+            .flat_map(|k| {
+                k.iter().flat_map(|(t, r, s)| {
+                    let mut row = [0.0f32; 10];
+                    row[..3].copy_from_slice(&t.to_array());
+                    row[3..7].copy_from_slice(&r.to_array());
+                    row[7..].copy_from_slice(&s.to_array());
+                    row
+                })
+            })
+            .collect()
     }
 
     /// Joint `j` at the segment: lerp, slerp, lerp.
@@ -571,6 +589,18 @@ fn sampling_blending<M: Measurement>(c: &mut Criterion<M>) {
             }
             black_box(&mut gout);
         });
+        // The memory traffic of one pass and nothing else: the two keys of each clip read, the
+        // ten output components written.
+        let keys = [ga.key_floats(), gb.key_floats()];
+        let ((a0, a1, _), (b0, b1, _)) = (ga.segment(0.37), gb.segment(0.52));
+        let starts = [a0, a1, b0, b1].map(|k| k * joints * 10);
+        let mut written = vec![0.0f32; joints * 10];
+        bench(&mut g, "memory-floor", joints, || {
+            let mut acc = [0.0f32; 16];
+            touch_key_rows(black_box(&keys), &starts, joints, &mut acc);
+            written.fill(acc[0]);
+            black_box(&mut written);
+        });
     }
     // The crowd: 1 000 characters × 64 joints, each at its own times and weights.
     let (n, joints) = (1000usize, 64usize);
@@ -753,6 +783,50 @@ fn crowd_frame<M: Measurement>(c: &mut Criterion<M>) {
     let mut gmodels = vec![Affine3A::IDENTITY; joints];
     let mut gpalette = vec![Affine3A::IDENTITY; len];
     let [ga, gb] = &cr.glam_clips;
+    // The memory traffic no crowd frame avoids, and nothing else: each character's four key
+    // rows read (from L2, where the clips live) and its 64 palette entries written (one cache
+    // line each), in the frame's order.
+    let keys: Vec<Vec<f32>> = cr.glam_clips.iter().map(|c| c.key_floats()).collect();
+    let rows: Vec<[usize; 4]> = (0..n)
+        .map(|ch| {
+            let (a0, a1, _) = ga.segment(cr.times[0][ch]);
+            let (b0, b1, _) = gb.segment(cr.times[1][ch]);
+            [a0, a1, b0, b1].map(|k| k * joints * 10)
+        })
+        .collect();
+    let mut floor_palette = vec![PaletteMatrix::IDENTITY; len];
+    let mut entries = vec![PaletteMatrix::IDENTITY; joints];
+    g.bench_function(BenchmarkId::new("memory-floor", id), |b| {
+        b.iter(|| {
+            let keys = black_box(&keys);
+            let mut acc = [0.0f32; 16];
+            for (ch, starts) in rows.iter().enumerate() {
+                touch_key_rows(keys, starts, joints, &mut acc);
+                entries[0].0 = acc;
+                floor_palette[ch * joints..(ch + 1) * joints].copy_from_slice(&entries);
+            }
+            black_box(&mut floor_palette);
+        })
+    });
+    // Its two halves on their own.
+    g.bench_function(BenchmarkId::new("memory-floor-reads", id), |b| {
+        b.iter(|| {
+            let keys = black_box(&keys);
+            let mut acc = [0.0f32; 16];
+            for starts in rows.iter() {
+                touch_key_rows(keys, starts, joints, &mut acc);
+            }
+            black_box(acc);
+        })
+    });
+    g.bench_function(BenchmarkId::new("memory-floor-writes", id), |b| {
+        b.iter(|| {
+            for ch in 0..n {
+                floor_palette[ch * joints..(ch + 1) * joints].copy_from_slice(&entries);
+            }
+            black_box(&mut floor_palette);
+        })
+    });
     g.bench_function(BenchmarkId::new("glam", id), |b| {
         b.iter(|| {
             for ch in 0..n {
@@ -774,6 +848,27 @@ fn crowd_frame<M: Measurement>(c: &mut Criterion<M>) {
         })
     });
     g.finish();
+}
+
+/// One float of every cache line of four key rows of `joints` keys (`starts`: layer 0's two
+/// keys in `keys[0]`, layer 1's in `keys[1]`) added into `acc`: every line comes into L1,
+/// with sixteen independent sums (and one load per line) so that the line fetches, not the
+/// additions, set the pace. Plain code, so SSE2 (the bench's target), but a scalar load per
+/// line needs no wider one.
+#[inline]
+fn touch_key_rows(keys: &[Vec<f32>], starts: &[usize; 4], joints: usize, acc: &mut [f32; 16]) {
+    for (l, start) in starts.iter().enumerate() {
+        let row = &keys[l / 2][*start..*start + joints * 10];
+        let mut blocks = row.chunks_exact(256);
+        for block in &mut blocks {
+            for (k, a) in acc.iter_mut().enumerate() {
+                *a += block[16 * k];
+            }
+        }
+        for (a, line) in acc.iter_mut().zip(blocks.remainder().chunks(16)) {
+            *a += line[0];
+        }
+    }
 }
 
 /// The stages of one chunk of the crowd frame (32 characters × 64 joints, the default chunk,
