@@ -598,7 +598,7 @@ fn sampling_blending<M: Measurement>(c: &mut Criterion<M>) {
         bench(&mut g, "memory-floor", joints, || {
             let mut acc = [0.0f32; 16];
             touch_key_rows(black_box(&keys), &starts, joints, &mut acc);
-            written.fill(acc[0]);
+            written.fill(acc.iter().sum());
             black_box(&mut written);
         });
     }

@@ -79,14 +79,22 @@ pub fn bench_copy_floor(
     g.bench_function(BenchmarkId::new("copy-floor", n), |b| {
         b.iter(|| {
             let s = black_box(&src);
-            // Read everything, write everything: the same traffic as the kernel.
-            let mut acc = 0.0f32;
-            for chunk in s.chunks_exact(16) {
-                acc += chunk[0];
+            // Read everything (one load per 64-byte line, into sixteen independent sums, so
+            // that the line fetches and not one chain of additions set the pace), write
+            // everything: the same traffic as the kernel.
+            let mut acc = [0.0f32; 16];
+            let mut blocks = s.chunks_exact(256);
+            for block in &mut blocks {
+                for (k, a) in acc.iter_mut().enumerate() {
+                    *a += block[16 * k];
+                }
+            }
+            for (a, line) in acc.iter_mut().zip(blocks.remainder().chunks(16)) {
+                *a += line[0];
             }
             let fill = dst.len().min(s.len());
             dst[..fill].copy_from_slice(&s[..fill]);
-            dst[fill..].fill(acc);
+            dst[fill..].fill(acc.iter().sum());
             black_box(&mut dst);
         })
     });
