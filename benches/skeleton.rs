@@ -8,8 +8,8 @@
 //! Labels: a backend's name is that backend forced, deterministic; `dispatched` the best
 //! backend, deterministic; `…-fast` the same in the fast mode; `reference` the scalar
 //! reference path in f32 (where it is cheap enough to run); `glam` a plain loop over glam's
-//! AoS types; `memory-floor` (crowd frame) only the memory traffic no frame avoids, with no
-//! arithmetic.
+//! AoS types; `memory-floor` (one-pass sampling + blending, crowd frame) only the memory
+//! traffic its job cannot avoid, with no arithmetic.
 
 use criterion::measurement::{Measurement, ValueFormatter};
 use criterion::{
