@@ -13,6 +13,7 @@ said; the glam figures in brackets are the issue's).
     python3 benches/table.py --n 4096        # one size
     python3 benches/table.py --stat mean     # mean instead of median
     python3 benches/table.py --backends      # also every forced backend's column
+    python3 benches/table.py --dir A --dir B --dir C   # median of three saved runs
 
 Standard library only.
 """
@@ -81,9 +82,9 @@ def target_for(group, n):
 
 
 def load(root, stat):
-    """({group: {n: {variant: ns per element}}}, [result file times]) from criterion's output
-    under root."""
-    data, times = {}, []
+    """({group: {n: {variant: ns per element}}}, {(group, n): [result file times]}) from
+    criterion's output under root."""
+    data, times = {}, {}
     for dirpath, _dirs, files in os.walk(root):
         if os.path.basename(dirpath) != "new" or "benchmark.json" not in files:
             continue
@@ -104,9 +105,28 @@ def load(root, stat):
         except ValueError:
             continue
         ns = est[stat]["point_estimate"] / elements
-        times.append(os.path.getmtime(os.path.join(dirpath, "estimates.json")))
+        times.setdefault((bench["group_id"], n), []).append(
+            os.path.getmtime(os.path.join(dirpath, "estimates.json")))
         data.setdefault(bench["group_id"], {}).setdefault(n, {})[bench["function_id"]] = ns
     return data, times
+
+
+def median_of_runs(runs):
+    """The cell-wise median of several `load` results (a cell missing from a run is left out
+    of its median)."""
+    out = {}
+    for data in runs:
+        for g, sizes in data.items():
+            for n, row in sizes.items():
+                for v, ns in row.items():
+                    out.setdefault(g, {}).setdefault(n, {}).setdefault(v, []).append(ns)
+    for sizes in out.values():
+        for row in sizes.values():
+            for v, xs in row.items():
+                xs.sort()
+                k = len(xs)
+                row[v] = xs[k // 2] if k % 2 else (xs[k // 2 - 1] + xs[k // 2]) / 2
+    return out
 
 
 def fmt(x):
@@ -151,20 +171,26 @@ def target_cell(group, n, row):
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--dir", default=os.path.join(here, "..", "target", "criterion"),
-                    help="criterion's output directory (default: target/criterion)")
+    ap.add_argument("--dir", action="append",
+                    help="criterion's output directory (default: target/criterion); repeated, "
+                         "each cell is the median of the runs (copies of that directory)")
     ap.add_argument("--stat", default="median", choices=["median", "mean", "slope"],
                     help="which point estimate (default: median)")
     ap.add_argument("--n", type=int, action="append", help="only this N (repeatable)")
     ap.add_argument("--backends", action="store_true", help="add every forced backend's column")
     args = ap.parse_args()
 
-    data, times = load(args.dir, args.stat)
+    dirs = args.dir or [os.path.join(here, "..", "target", "criterion")]
+    runs = [load(d, args.stat) for d in dirs]
+    data, times = median_of_runs([r[0] for r in runs]), {}
+    for _, t in runs:
+        for key, ts in t.items():
+            times.setdefault(key, []).extend(ts)
     # Kernel groups only: those of the bench's list or with a copy floor (not the skeleton's).
     groups = [g for g in data
               if g in ORDER or any("copy-floor" in v for v in data[g].values())]
     if not groups:
-        print(f"no kernel results under {os.path.normpath(args.dir)}; "
+        print(f"no kernel results under {', '.join(map(os.path.normpath, dirs))}; "
               "run `cargo bench --bench kernels` first", file=sys.stderr)
         return 1
     rank = {g: i for i, g in enumerate(ORDER)}
@@ -175,7 +201,8 @@ def main():
                if any(k in row for g in groups for row in data[g].values())]
     head = ["kernel", "N"] + [h for _, h in present] + [
         "glam/disp", "glam/sse2", "disp/floor", "issue target (ns/elem)"]
-    print(f"ns per element ({args.stat} of criterion's samples)\n")
+    runs_note = f", median of {len(dirs)} runs" if len(dirs) > 1 else ""
+    print(f"ns per element ({args.stat} of criterion's samples{runs_note})\n")
     print("| " + " | ".join(head) + " |")
     print("|" + "|".join(["---", "---:"] + ["---:"] * (len(head) - 3) + ["---"]) + "|")
     for g in groups:
@@ -191,9 +218,12 @@ def main():
                 target_cell(g, n, row),
             ]
             print("| " + " | ".join(cells) + " |")
+    shown = [t for (g, n), ts in times.items() if g in groups and (not args.n or n in args.n)
+             for t in ts]
     stamp = lambda t: time.strftime("%Y-%m-%d %H:%M", time.localtime(t))
-    print(f"\nResults written between {stamp(min(times))} and {stamp(max(times))} "
-          "(compare only numbers from one run: this machine drifts 5-15% between runs).")
+    print(f"\nResults written between {stamp(min(shown))} and {stamp(max(shown))} "
+          "(compare only numbers from one run, or the medians of runs taken together: this "
+          "machine drifts 5-15% between runs; copies keep their results' times with `cp -p`).")
     return 0
 
 
