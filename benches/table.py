@@ -21,6 +21,7 @@ Standard library only.
 import argparse
 import json
 import os
+import statistics
 import sys
 import time
 
@@ -123,9 +124,7 @@ def median_of_runs(runs):
     for sizes in out.values():
         for row in sizes.values():
             for v, xs in row.items():
-                xs.sort()
-                k = len(xs)
-                row[v] = xs[k // 2] if k % 2 else (xs[k // 2 - 1] + xs[k // 2]) / 2
+                row[v] = statistics.median(xs)
     return out
 
 
@@ -220,6 +219,9 @@ def main():
             print("| " + " | ".join(cells) + " |")
     shown = [t for (g, n), ts in times.items() if g in groups and (not args.n or n in args.n)
              for t in ts]
+    if not shown:
+        print(f"\nno results for N = {', '.join(map(str, args.n))}", file=sys.stderr)
+        return 1
     stamp = lambda t: time.strftime("%Y-%m-%d %H:%M", time.localtime(t))
     print(f"\nResults written between {stamp(min(shown))} and {stamp(max(shown))} "
           "(compare only numbers from one run, or the medians of runs taken together: this "
