@@ -15,26 +15,47 @@ fn views_check_their_component_lengths() {
 
 #[cfg(feature = "alloc")]
 mod owned {
-    use quatlanes::{Kernels, Mat4Buf, QuatBuf, Vec3Buf};
+    use quatlanes::{AffineBuf, Kernels, Mat3Buf, Mat4Buf, QuatBuf, TrsBuf, Vec2Buf, Vec3Buf};
+
+    /// Component start addresses of one batch: each 64-byte aligned, padded to 16 lanes plus
+    /// at least one line of stagger, and no two a multiple of 4 KiB apart.
+    fn check_layout(what: &str, len: usize, starts: &[usize]) {
+        for (k, s) in starts.iter().enumerate() {
+            assert_eq!(s % 64, 0, "{what}: component {k} of {len} is 64-byte aligned");
+        }
+        for w in starts.windows(2) {
+            let stride = w[1] - w[0];
+            let padded = len.div_ceil(16) * 64;
+            assert!(stride > padded, "{what} of {len}: padded to 16 lanes, then staggered");
+            assert!(stride <= padded + 2 * 64, "{what} of {len}: at most two lines of stagger");
+        }
+        for (i, a) in starts.iter().enumerate() {
+            for (j, b) in starts.iter().enumerate().skip(i + 1) {
+                assert_ne!((b - a) % 4096, 0, "{what} of {len}: components {i} and {j} alias");
+            }
+        }
+    }
 
     #[test]
     fn components_are_aligned_padded_and_staggered() {
-        for len in [0usize, 1, 15, 16, 17, 1024, 4096] {
-            let mut b = QuatBuf::zeros(len);
-            let v = b.view();
-            let starts: Vec<usize> = v.components().iter().map(|c| c.as_ptr() as usize).collect();
-            for (k, c) in v.components().iter().enumerate() {
-                assert_eq!(c.len(), len);
-                assert_eq!(starts[k] % 64, 0, "component {k} of {len} is 64-byte aligned");
-            }
-            for w in starts.windows(2) {
-                // Padded to 16 lanes, then one cache line of stagger.
-                assert_eq!(w[1] - w[0], (len.div_ceil(16) + 1) * 64);
-                assert_ne!((w[1] - w[0]) % 4096, 0, "no 4 KiB aliasing between components");
-            }
-            let m = b.view_mut();
-            assert_eq!(m.len(), len);
+        // 1 000, 2 032 and 4 080 elements are 63 lines modulo 64, where one line of stagger
+        // alone put every component at the same address modulo 4 KiB; 496 and 1 520 put
+        // every second or fourth component there.
+        let lens = [0usize, 1, 15, 16, 17, 240, 496, 750, 1000, 1008, 1024, 1520, 2032, 4080, 4096];
+        macro_rules! check {
+            ($($Buf:ident),+) => {$(
+                for len in lens {
+                    let mut b = $Buf::zeros(len);
+                    let v = b.view();
+                    let starts: Vec<usize> =
+                        v.components().iter().map(|c| c.as_ptr() as usize).collect();
+                    assert!(v.components().iter().all(|c| c.len() == len));
+                    check_layout(stringify!($Buf), len, &starts);
+                    assert_eq!(b.view_mut().len(), len);
+                }
+            )+};
         }
+        check!(QuatBuf, Vec3Buf, Vec2Buf, Mat3Buf, AffineBuf, Mat4Buf, TrsBuf);
     }
 
     #[test]

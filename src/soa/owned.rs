@@ -1,9 +1,13 @@
 //! Owned SoA containers (feature `alloc`): one allocation per batch, every component padded
 //! to a multiple of 16 lanes (the widest backend) and starting on a 64-byte boundary.
 //!
-//! Components are staggered by one extra cache line, so that the same element of different
-//! components never sits at the same address modulo 4096: loads and stores of a kernel's
-//! streams would otherwise alias in the L1 cache's 4 KiB disambiguation and stall.
+//! Components are staggered by at least one extra cache line, chosen so that no two
+//! components of a batch start a multiple of 4096 bytes apart: the same element of each would
+//! then sit in the same L1 set and alias in the 4 KiB store-to-load disambiguation. With one
+//! line of stagger alone that happens whenever a component's padded length is 63 lines
+//! modulo 64 (993 to 1 008 elements, 2 017 to 2 032, …): every component of the batch then
+//! starts at the same address modulo 4096, and TRS → 3×4 into a batch of 1 000 took 2.4×
+//! the time per element of a batch of 1 024 (the bench group `owned_lengths`).
 
 use super::{Affines, AffinesMut, Mat3s, Mat3sMut, Mat4s, Mat4sMut, Quats, QuatsMut};
 use super::{Trs, TrsMut, Vec2s, Vec2sMut, Vec3s, Vec3sMut};
@@ -23,9 +27,16 @@ impl<const K: usize> Storage<K> {
         Storage { chunks: alloc::vec![Chunk::default(); stride * K], len }
     }
 
-    /// Chunks from one component's start to the next: its padded length plus the stagger.
+    /// Chunks from one component's start to the next: its padded length plus the stagger,
+    /// the least of at least one chunk for which no two of the `K` components start a
+    /// multiple of 64 chunks (4096 bytes) apart. An odd stride always qualifies, so the
+    /// stagger is one or two chunks.
     fn stride(len: usize) -> usize {
-        len.div_ceil(16) + 1
+        let mut stride = len.div_ceil(16) + 1;
+        while (1..K).any(|k| (k * (stride % 64)).is_multiple_of(64)) {
+            stride += 1;
+        }
+        stride
     }
 
     fn components(&self) -> [&[f32]; K] {
