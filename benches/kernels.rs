@@ -11,7 +11,9 @@
 //! Groups are named after the kernel (`quat_mul`, `rotate_vec3`, `euler_to_quat_XYZ`, …) and
 //! ids are `<group>/<variant>/<N>`; variants are the backend names (`scalar`, `sse2`,
 //! `avx2`, `avx512`), `dispatched`, `dispatched-fast`, `reference`, `glam`,
-//! `ultraviolet-x8` and `copy-floor`.
+//! `ultraviolet-x8` and `copy-floor`. One more group, `owned_lengths/<kernel>/<N>`, runs
+//! four many-stream kernels dispatched on owned batches of 1 000 to 2 048 elements, where
+//! the owned containers' layout matters (see its doc comment).
 //!
 //! ```text
 //! cargo bench --bench kernels --no-run                      # build only
@@ -29,10 +31,11 @@ mod common;
 use common::Modes::{Deterministic, WithFast};
 use common::{Rng, bench_kernel, zip2, zip3};
 use core::f32::consts::{FRAC_PI_2, PI};
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::EulerRot;
 use quatlanes::reference::{self, Quat, Vec3};
-use quatlanes::{AffineBuf, EulerOrder, Mat3Buf, Mat4Buf, QuatBuf, Vec2Buf, Vec3Buf};
+use quatlanes::{AffineBuf, EulerOrder, Kernels, Mat3Buf, Mat4Buf, QuatBuf, Vec2Buf, Vec3Buf};
+use std::hint::black_box;
 use ultraviolet::{Bivec3x8, Lerp, Mat3x8, Rotor3x8, Slerp};
 
 // ---------------------------------------------------------------------------------------
@@ -682,6 +685,46 @@ fn quat_slerp_fast(c: &mut Criterion) {
     );
 }
 
+// ---------------------------------------------------------------------------------------
+// Owned batches at lengths near the bench sizes
+
+/// The dispatched handle on owned batches of 1 000, 1 024, 2 032 and 2 048 elements, for the
+/// kernels with the most streams: 1 000 and 2 032 are 63 lines modulo 64 per component, the
+/// lengths where one line of stagger alone would start every component at the same address
+/// modulo 4 KiB (see `QuatBuf`'s layout), beside the next multiples of 16 lines.
+fn owned_lengths(c: &mut Criterion) {
+    let mut g = c.benchmark_group("owned_lengths");
+    let k = Kernels::new();
+    let mut r = Rng(0x0a11_05ed);
+    for n in [1000, 1024, 2032, 2048] {
+        g.throughput(Throughput::Elements(n as u64));
+        let (t, q, s) = (r.vec3s(n, -10.0, 10.0), r.unit_quats(n), r.vec3s(n, 0.5, 2.0));
+        let (t, q, q2, s) = (
+            Vec3Buf::from_rows(&t),
+            QuatBuf::from_rows(&q),
+            QuatBuf::from_rows(&r.unit_quats(n)),
+            Vec3Buf::from_rows(&s),
+        );
+        let m4 = Mat4Buf::from_rows(&r.entries::<16>(n));
+        let p = Vec3Buf::from_rows(&r.vec3s(n, -10.0, 10.0));
+        let (mut affine, mut mat3) = (AffineBuf::zeros(n), Mat3Buf::zeros(n));
+        let (mut points, mut quats) = (Vec3Buf::zeros(n), QuatBuf::zeros(n));
+        g.bench_function(BenchmarkId::new("trs_to_affine", n), |b| {
+            b.iter(|| k.trs_to_affine(black_box(t.view()), q.view(), s.view(), affine.view_mut()))
+        });
+        g.bench_function(BenchmarkId::new("transform_points_mat4", n), |b| {
+            b.iter(|| k.transform_points_mat4(black_box(m4.view()), p.view(), points.view_mut()))
+        });
+        g.bench_function(BenchmarkId::new("quat_to_mat3", n), |b| {
+            b.iter(|| k.quat_to_mat3(black_box(q.view()), mat3.view_mut()))
+        });
+        g.bench_function(BenchmarkId::new("quat_mul", n), |b| {
+            b.iter(|| k.quat_mul(black_box(q.view()), q2.view(), quats.view_mut()))
+        });
+    }
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     config = common::config();
@@ -691,6 +734,6 @@ criterion_group! {
         quat_to_euler, euler_to_mat3, mat3_to_euler, rotation_x, rotation_y, rotation_z,
         orthonormalize, trs_to_affine, transform_points, transform_directions,
         transform_points_mat4, transform_directions_mat4, transform_points_2d,
-        transform_directions_2d, quat_lerp, quat_nlerp, quat_slerp, quat_slerp_fast
+        transform_directions_2d, quat_lerp, quat_nlerp, quat_slerp, quat_slerp_fast, owned_lengths
 }
 criterion_main!(benches);
