@@ -25,13 +25,18 @@
 //!
 //! Default timings (0.3 s warm-up, 1.2 s measurement, 20 samples) are set on the `Criterion`
 //! configuration, so `--warm-up-time`, `--measurement-time` and `--sample-size` override them.
+//! `QUATLANES_BENCH_CPU_TIME=1` measures the bench thread's CPU time instead of wall time, as
+//! in the skeleton bench.
 
+#[macro_use]
 mod common;
 
 use common::Modes::{Deterministic, WithFast};
+use common::cpu_time::CpuTime;
 use common::{Rng, bench_kernel, zip2, zip3};
 use core::f32::consts::{FRAC_PI_2, PI};
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::measurement::Measurement;
+use criterion::{BenchmarkId, Criterion, Throughput};
 use glam::EulerRot;
 use quatlanes::reference::{self, Quat, Vec3};
 use quatlanes::{AffineBuf, EulerOrder, Kernels, Mat3Buf, Mat4Buf, QuatBuf, Vec2Buf, Vec3Buf};
@@ -46,8 +51,8 @@ fn quat_pairs(r: &mut Rng, n: usize) -> Vec<([f32; 4], [f32; 4])> {
     zip2(&r.unit_quats(n), &r.unit_quats(n))
 }
 
-fn quat_mul(c: &mut Criterion) {
-    bench_kernel::<(QuatBuf, QuatBuf), QuatBuf>(
+fn quat_mul<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(QuatBuf, QuatBuf), QuatBuf, M>(
         c,
         "quat_mul",
         Deterministic,
@@ -62,8 +67,8 @@ fn quat_mul(c: &mut Criterion) {
     );
 }
 
-fn quat_conjugate(c: &mut Criterion) {
-    bench_kernel::<QuatBuf, QuatBuf>(
+fn quat_conjugate<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<QuatBuf, QuatBuf, M>(
         c,
         "quat_conjugate",
         Deterministic,
@@ -78,8 +83,8 @@ fn quat_conjugate(c: &mut Criterion) {
     );
 }
 
-fn quat_inverse(c: &mut Criterion) {
-    bench_kernel::<QuatBuf, QuatBuf>(
+fn quat_inverse<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<QuatBuf, QuatBuf, M>(
         c,
         "quat_inverse",
         WithFast,
@@ -96,8 +101,8 @@ fn quat_inverse(c: &mut Criterion) {
     );
 }
 
-fn quat_normalize(c: &mut Criterion) {
-    bench_kernel::<QuatBuf, QuatBuf>(
+fn quat_normalize<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<QuatBuf, QuatBuf, M>(
         c,
         "quat_normalize",
         WithFast,
@@ -112,8 +117,8 @@ fn quat_normalize(c: &mut Criterion) {
     );
 }
 
-fn quat_dot(c: &mut Criterion) {
-    bench_kernel::<(QuatBuf, QuatBuf), Vec<f32>>(
+fn quat_dot<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(QuatBuf, QuatBuf), Vec<f32>, M>(
         c,
         "quat_dot",
         Deterministic,
@@ -128,8 +133,8 @@ fn quat_dot(c: &mut Criterion) {
     );
 }
 
-fn quat_length(c: &mut Criterion) {
-    bench_kernel::<QuatBuf, Vec<f32>>(
+fn quat_length<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<QuatBuf, Vec<f32>, M>(
         c,
         "quat_length",
         Deterministic,
@@ -152,8 +157,8 @@ fn quat_vec3s(r: &mut Rng, n: usize) -> Vec<([f32; 4], [f32; 3])> {
     zip2(&r.unit_quats(n), &r.vec3s(n, -10.0, 10.0))
 }
 
-fn rotate_vec3(c: &mut Criterion) {
-    bench_kernel::<(QuatBuf, Vec3Buf), Vec3Buf>(
+fn rotate_vec3<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(QuatBuf, Vec3Buf), Vec3Buf, M>(
         c,
         "rotate_vec3",
         WithFast,
@@ -168,8 +173,8 @@ fn rotate_vec3(c: &mut Criterion) {
     );
 }
 
-fn inverse_rotate_vec3(c: &mut Criterion) {
-    bench_kernel::<(QuatBuf, Vec3Buf), Vec3Buf>(
+fn inverse_rotate_vec3<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(QuatBuf, Vec3Buf), Vec3Buf, M>(
         c,
         "inverse_rotate_vec3",
         WithFast,
@@ -187,8 +192,8 @@ fn inverse_rotate_vec3(c: &mut Criterion) {
 // ---------------------------------------------------------------------------------------
 // Quaternion ↔ matrix
 
-fn quat_to_mat3(c: &mut Criterion) {
-    bench_kernel::<QuatBuf, Mat3Buf>(
+fn quat_to_mat3<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<QuatBuf, Mat3Buf, M>(
         c,
         "quat_to_mat3",
         Deterministic,
@@ -203,8 +208,8 @@ fn quat_to_mat3(c: &mut Criterion) {
     );
 }
 
-fn quat_to_affine(c: &mut Criterion) {
-    bench_kernel::<QuatBuf, AffineBuf>(
+fn quat_to_affine<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<QuatBuf, AffineBuf, M>(
         c,
         "quat_to_affine",
         Deterministic,
@@ -221,8 +226,8 @@ fn quat_to_affine(c: &mut Criterion) {
 }
 
 /// Random rotations: every trace sign and largest diagonal entry, in no learnable order.
-fn mat3_to_quat(c: &mut Criterion) {
-    bench_kernel::<Mat3Buf, QuatBuf>(
+fn mat3_to_quat<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<Mat3Buf, QuatBuf, M>(
         c,
         "mat3_to_quat",
         WithFast,
@@ -240,8 +245,8 @@ fn mat3_to_quat(c: &mut Criterion) {
 // ---------------------------------------------------------------------------------------
 // Axis-angle and rotation vectors
 
-fn axis_angle_to_quat(c: &mut Criterion) {
-    bench_kernel::<(Vec3Buf, Vec<f32>), QuatBuf>(
+fn axis_angle_to_quat<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(Vec3Buf, Vec<f32>), QuatBuf, M>(
         c,
         "axis_angle_to_quat",
         WithFast,
@@ -259,8 +264,8 @@ fn axis_angle_to_quat(c: &mut Criterion) {
     );
 }
 
-fn quat_to_axis_angle(c: &mut Criterion) {
-    bench_kernel::<QuatBuf, (Vec3Buf, Vec<f32>)>(
+fn quat_to_axis_angle<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<QuatBuf, (Vec3Buf, Vec<f32>), M>(
         c,
         "quat_to_axis_angle",
         WithFast,
@@ -275,8 +280,8 @@ fn quat_to_axis_angle(c: &mut Criterion) {
     );
 }
 
-fn rotvec_to_quat(c: &mut Criterion) {
-    bench_kernel::<Vec3Buf, QuatBuf>(
+fn rotvec_to_quat<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<Vec3Buf, QuatBuf, M>(
         c,
         "rotvec_to_quat",
         WithFast,
@@ -290,8 +295,8 @@ fn rotvec_to_quat(c: &mut Criterion) {
     );
 }
 
-fn quat_to_rotvec(c: &mut Criterion) {
-    bench_kernel::<QuatBuf, Vec3Buf>(
+fn quat_to_rotvec<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<QuatBuf, Vec3Buf, M>(
         c,
         "quat_to_rotvec",
         WithFast,
@@ -316,11 +321,11 @@ const EULER: [(&str, EulerRot); 3] =
     [("XYZ", EulerRot::XYZ), ("zyx", EulerRot::ZYXEx), ("ZYZ", EulerRot::ZYZ)];
 
 /// Runs `f(group name, order, glam's order)` for each of `conventions`.
-fn per_convention(
-    c: &mut Criterion,
+fn per_convention<M: Measurement>(
+    c: &mut Criterion<M>,
     kernel: &str,
     conventions: &[(&str, EulerRot)],
-    mut f: impl FnMut(&mut Criterion, &str, EulerOrder, EulerRot),
+    mut f: impl FnMut(&mut Criterion<M>, &str, EulerOrder, EulerRot),
 ) {
     for &(name, rot) in conventions {
         let order = EulerOrder::from_scipy(name).unwrap();
@@ -334,9 +339,9 @@ fn euler_rows(order: EulerOrder) -> impl Fn(&mut Rng, usize) -> Vec<[f32; 3]> {
     move |r, n| r.euler_angles(n, lo, hi)
 }
 
-fn euler_to_quat(c: &mut Criterion) {
+fn euler_to_quat<M: Measurement>(c: &mut Criterion<M>) {
     per_convention(c, "euler_to_quat", &EULER, |c, name, order, rot| {
-        bench_kernel::<Vec3Buf, QuatBuf>(
+        bench_kernel::<Vec3Buf, QuatBuf, M>(
             c,
             name,
             WithFast,
@@ -351,9 +356,9 @@ fn euler_to_quat(c: &mut Criterion) {
     });
 }
 
-fn quat_to_euler(c: &mut Criterion) {
+fn quat_to_euler<M: Measurement>(c: &mut Criterion<M>) {
     per_convention(c, "quat_to_euler", &EULER, |c, name, order, rot| {
-        bench_kernel::<QuatBuf, (Vec3Buf, Vec<bool>)>(
+        bench_kernel::<QuatBuf, (Vec3Buf, Vec<bool>), M>(
             c,
             name,
             WithFast,
@@ -368,9 +373,9 @@ fn quat_to_euler(c: &mut Criterion) {
     });
 }
 
-fn euler_to_mat3(c: &mut Criterion) {
+fn euler_to_mat3<M: Measurement>(c: &mut Criterion<M>) {
     per_convention(c, "euler_to_mat3", &EULER[..2], |c, name, order, rot| {
-        bench_kernel::<Vec3Buf, Mat3Buf>(
+        bench_kernel::<Vec3Buf, Mat3Buf, M>(
             c,
             name,
             WithFast,
@@ -385,9 +390,9 @@ fn euler_to_mat3(c: &mut Criterion) {
     });
 }
 
-fn mat3_to_euler(c: &mut Criterion) {
+fn mat3_to_euler<M: Measurement>(c: &mut Criterion<M>) {
     per_convention(c, "mat3_to_euler", &EULER[..2], |c, name, order, rot| {
-        bench_kernel::<Mat3Buf, (Vec3Buf, Vec<bool>)>(
+        bench_kernel::<Mat3Buf, (Vec3Buf, Vec<bool>), M>(
             c,
             name,
             WithFast,
@@ -409,8 +414,8 @@ fn angles(r: &mut Rng, n: usize) -> Vec<f32> {
     r.scalars(n, -PI, PI)
 }
 
-fn rotation_x(c: &mut Criterion) {
-    bench_kernel::<Vec<f32>, Mat3Buf>(
+fn rotation_x<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<Vec<f32>, Mat3Buf, M>(
         c,
         "rotation_x",
         Deterministic,
@@ -425,8 +430,8 @@ fn rotation_x(c: &mut Criterion) {
     );
 }
 
-fn rotation_y(c: &mut Criterion) {
-    bench_kernel::<Vec<f32>, Mat3Buf>(
+fn rotation_y<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<Vec<f32>, Mat3Buf, M>(
         c,
         "rotation_y",
         Deterministic,
@@ -441,8 +446,8 @@ fn rotation_y(c: &mut Criterion) {
     );
 }
 
-fn rotation_z(c: &mut Criterion) {
-    bench_kernel::<Vec<f32>, Mat3Buf>(
+fn rotation_z<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<Vec<f32>, Mat3Buf, M>(
         c,
         "rotation_z",
         Deterministic,
@@ -457,8 +462,8 @@ fn rotation_z(c: &mut Criterion) {
     );
 }
 
-fn orthonormalize(c: &mut Criterion) {
-    bench_kernel::<Mat3Buf, Mat3Buf>(
+fn orthonormalize<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<Mat3Buf, Mat3Buf, M>(
         c,
         "orthonormalize",
         WithFast,
@@ -477,8 +482,8 @@ fn orthonormalize(c: &mut Criterion) {
     );
 }
 
-fn trs_to_affine(c: &mut Criterion) {
-    bench_kernel::<(Vec3Buf, QuatBuf, Vec3Buf), AffineBuf>(
+fn trs_to_affine<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(Vec3Buf, QuatBuf, Vec3Buf), AffineBuf, M>(
         c,
         "trs_to_affine",
         Deterministic,
@@ -513,8 +518,8 @@ fn points_2d(r: &mut Rng, n: usize) -> Vec<([f32; 9], [f32; 2])> {
     zip2(&r.entries::<9>(n), &r.vec2s(n, -10.0, 10.0))
 }
 
-fn transform_points(c: &mut Criterion) {
-    bench_kernel::<(AffineBuf, Vec3Buf), Vec3Buf>(
+fn transform_points<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(AffineBuf, Vec3Buf), Vec3Buf, M>(
         c,
         "transform_points",
         WithFast,
@@ -528,8 +533,8 @@ fn transform_points(c: &mut Criterion) {
     );
 }
 
-fn transform_directions(c: &mut Criterion) {
-    bench_kernel::<(AffineBuf, Vec3Buf), Vec3Buf>(
+fn transform_directions<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(AffineBuf, Vec3Buf), Vec3Buf, M>(
         c,
         "transform_directions",
         WithFast,
@@ -545,8 +550,8 @@ fn transform_directions(c: &mut Criterion) {
 
 /// The 4×4 point transform divides by w (glam's `project_point3a`, ultraviolet's
 /// `transform_point3`); the reference has no divide, so it is spelled out.
-fn transform_points_mat4(c: &mut Criterion) {
-    bench_kernel::<(Mat4Buf, Vec3Buf), Vec3Buf>(
+fn transform_points_mat4<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(Mat4Buf, Vec3Buf), Vec3Buf, M>(
         c,
         "transform_points_mat4",
         WithFast,
@@ -564,8 +569,8 @@ fn transform_points_mat4(c: &mut Criterion) {
     );
 }
 
-fn transform_directions_mat4(c: &mut Criterion) {
-    bench_kernel::<(Mat4Buf, Vec3Buf), Vec3Buf>(
+fn transform_directions_mat4<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(Mat4Buf, Vec3Buf), Vec3Buf, M>(
         c,
         "transform_directions_mat4",
         WithFast,
@@ -581,8 +586,8 @@ fn transform_directions_mat4(c: &mut Criterion) {
 }
 
 /// No perspective divide in 2D (ultraviolet's `transform_point2` divides: left out).
-fn transform_points_2d(c: &mut Criterion) {
-    bench_kernel::<(Mat3Buf, Vec2Buf), Vec2Buf>(
+fn transform_points_2d<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(Mat3Buf, Vec2Buf), Vec2Buf, M>(
         c,
         "transform_points_2d",
         WithFast,
@@ -596,8 +601,8 @@ fn transform_points_2d(c: &mut Criterion) {
     );
 }
 
-fn transform_directions_2d(c: &mut Criterion) {
-    bench_kernel::<(Mat3Buf, Vec2Buf), Vec2Buf>(
+fn transform_directions_2d<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(Mat3Buf, Vec2Buf), Vec2Buf, M>(
         c,
         "transform_directions_2d",
         WithFast,
@@ -619,8 +624,8 @@ fn interpolation_rows(r: &mut Rng, n: usize) -> Vec<([f32; 4], [f32; 4], f32)> {
     zip3(&r.unit_quats(n), &r.unit_quats(n), &r.scalars(n, 0.0, 1.0))
 }
 
-fn quat_lerp(c: &mut Criterion) {
-    bench_kernel::<(QuatBuf, QuatBuf, Vec<f32>), QuatBuf>(
+fn quat_lerp<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(QuatBuf, QuatBuf, Vec<f32>), QuatBuf, M>(
         c,
         "quat_lerp",
         WithFast,
@@ -639,8 +644,8 @@ fn quat_lerp(c: &mut Criterion) {
 
 /// glam's `Quat::lerp` is an nlerp (shortest path, normalised); ultraviolet's has no
 /// shortest-path flip.
-fn quat_nlerp(c: &mut Criterion) {
-    bench_kernel::<(QuatBuf, QuatBuf, Vec<f32>), QuatBuf>(
+fn quat_nlerp<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(QuatBuf, QuatBuf, Vec<f32>), QuatBuf, M>(
         c,
         "quat_nlerp",
         WithFast,
@@ -655,8 +660,8 @@ fn quat_nlerp(c: &mut Criterion) {
     );
 }
 
-fn quat_slerp(c: &mut Criterion) {
-    bench_kernel::<(QuatBuf, QuatBuf, Vec<f32>), QuatBuf>(
+fn quat_slerp<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(QuatBuf, QuatBuf, Vec<f32>), QuatBuf, M>(
         c,
         "quat_slerp",
         WithFast,
@@ -673,8 +678,8 @@ fn quat_slerp(c: &mut Criterion) {
 
 /// The reference of the fast slerp is the exact slerp it approximates; glam and ultraviolet
 /// have no approximate slerp (compare with their exact ones in `quat_slerp`).
-fn quat_slerp_fast(c: &mut Criterion) {
-    bench_kernel::<(QuatBuf, QuatBuf, Vec<f32>), QuatBuf>(
+fn quat_slerp_fast<M: Measurement>(c: &mut Criterion<M>) {
+    bench_kernel::<(QuatBuf, QuatBuf, Vec<f32>), QuatBuf, M>(
         c,
         "quat_slerp_fast",
         WithFast,
@@ -692,7 +697,7 @@ fn quat_slerp_fast(c: &mut Criterion) {
 /// kernels with the most streams: 1 000 and 2 032 are 63 lines modulo 64 per component, the
 /// lengths where one line of stagger alone would start every component at the same address
 /// modulo 4 KiB (see `QuatBuf`'s layout), beside the next multiples of 16 lines.
-fn owned_lengths(c: &mut Criterion) {
+fn owned_lengths<M: Measurement>(c: &mut Criterion<M>) {
     let mut g = c.benchmark_group("owned_lengths");
     let k = Kernels::new();
     let mut r = Rng(0x0a11_05ed);
@@ -725,15 +730,13 @@ fn owned_lengths(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group! {
-    name = benches;
-    config = common::config();
-    targets = quat_mul, quat_conjugate, quat_inverse, quat_normalize, quat_dot, quat_length,
-        rotate_vec3, inverse_rotate_vec3, quat_to_mat3, quat_to_affine, mat3_to_quat,
-        axis_angle_to_quat, quat_to_axis_angle, rotvec_to_quat, quat_to_rotvec, euler_to_quat,
-        quat_to_euler, euler_to_mat3, mat3_to_euler, rotation_x, rotation_y, rotation_z,
-        orthonormalize, trs_to_affine, transform_points, transform_directions,
-        transform_points_mat4, transform_directions_mat4, transform_points_2d,
-        transform_directions_2d, quat_lerp, quat_nlerp, quat_slerp, quat_slerp_fast, owned_lengths
-}
-criterion_main!(benches);
+wall_or_cpu_time_main!(
+    common::config;
+    quat_mul, quat_conjugate, quat_inverse, quat_normalize, quat_dot, quat_length, rotate_vec3,
+    inverse_rotate_vec3, quat_to_mat3, quat_to_affine, mat3_to_quat, axis_angle_to_quat,
+    quat_to_axis_angle, rotvec_to_quat, quat_to_rotvec, euler_to_quat, quat_to_euler,
+    euler_to_mat3, mat3_to_euler, rotation_x, rotation_y, rotation_z, orthonormalize,
+    trs_to_affine, transform_points, transform_directions, transform_points_mat4,
+    transform_directions_mat4, transform_points_2d, transform_directions_2d, quat_lerp,
+    quat_nlerp, quat_slerp, quat_slerp_fast, owned_lengths,
+);

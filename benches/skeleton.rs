@@ -11,10 +11,13 @@
 //! AoS types; `memory-floor` (one-pass sampling + blending, crowd frame) only the memory
 //! traffic its job cannot avoid, with no arithmetic.
 
-use criterion::measurement::{Measurement, ValueFormatter};
-use criterion::{
-    BenchmarkGroup, BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group,
-};
+#[macro_use]
+#[path = "common/cpu_time.rs"]
+mod cpu_time;
+
+use cpu_time::CpuTime;
+use criterion::measurement::Measurement;
+use criterion::{BenchmarkGroup, BenchmarkId, Criterion, SamplingMode, Throughput};
 use glam::{Affine3A, Mat3A, Quat, Vec3, Vec3A};
 use quatlanes::reference::{self, Hierarchy, Mat4, Roots};
 use quatlanes::skeleton::{
@@ -973,90 +976,8 @@ fn crowd_frame_stages<M: Measurement>(c: &mut Criterion<M>) {
     g.finish();
 }
 
-/// Criterion's measurement of this thread's CPU time instead of wall time (set
-/// `QUATLANES_BENCH_CPU_TIME=1`): on a machine shared with other jobs, the time this thread
-/// was scheduled out is not counted. Read from `/proc/thread-self/schedstat` (Linux), which
-/// the kernel updates at every scheduler tick (a few ms), so it needs samples of tens of ms
-/// or more (the default timings give that); caches still suffer from the other jobs.
-struct CpuTime;
-
-fn cpu_ns() -> u64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next()?.parse().ok())
-        .unwrap_or(0)
-}
-
-impl Measurement for CpuTime {
-    type Intermediate = u64;
-    type Value = u64;
-    fn start(&self) -> u64 {
-        cpu_ns()
-    }
-    fn end(&self, start: u64) -> u64 {
-        cpu_ns().saturating_sub(start)
-    }
-    fn add(&self, a: &u64, b: &u64) -> u64 {
-        a + b
-    }
-    fn zero(&self) -> u64 {
-        0
-    }
-    fn to_f64(&self, v: &u64) -> f64 {
-        *v as f64
-    }
-    fn formatter(&self) -> &dyn ValueFormatter {
-        &CpuFormatter
-    }
-}
-
-struct CpuFormatter;
-
-impl ValueFormatter for CpuFormatter {
-    fn scale_values(&self, ns: f64, values: &mut [f64]) -> &'static str {
-        let (factor, unit) = match ns {
-            x if x < 1e3 => (1.0, "ns cpu"),
-            x if x < 1e6 => (1e-3, "µs cpu"),
-            x if x < 1e9 => (1e-6, "ms cpu"),
-            _ => (1e-9, "s cpu"),
-        };
-        values.iter_mut().for_each(|v| *v *= factor);
-        unit
-    }
-    fn scale_throughputs(&self, ns: f64, t: &Throughput, values: &mut [f64]) -> &'static str {
-        let n = match *t {
-            Throughput::Elements(e) | Throughput::ElementsAndBytes { elements: e, .. } => e,
-            Throughput::Bytes(b) | Throughput::BytesDecimal(b) => b,
-            Throughput::Bits(b) => b,
-        } as f64;
-        let _ = ns;
-        // Nanoseconds of CPU per element: the unit the targets use.
-        values.iter_mut().for_each(|v| *v /= n);
-        "ns cpu/elem"
-    }
-    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
-        "ns"
-    }
-}
-
-criterion_group! {
-    name = wall;
-    config = config(criterion::measurement::WallTime);
-    targets = local_to_model, crowd_local_to_model, lbs, dqs, sampling_blending, crowd_frame,
-        crowd_frame_stages
-}
-criterion_group! {
-    name = cpu;
-    config = config(CpuTime);
-    targets = local_to_model, crowd_local_to_model, lbs, dqs, sampling_blending, crowd_frame,
-        crowd_frame_stages
-}
-
-fn main() {
-    if std::env::var_os("QUATLANES_BENCH_CPU_TIME").is_some() {
-        cpu();
-    } else {
-        wall();
-    }
-    Criterion::default().configure_from_args().final_summary();
-}
+wall_or_cpu_time_main!(
+    config;
+    local_to_model, crowd_local_to_model, lbs, dqs, sampling_blending, crowd_frame,
+    crowd_frame_stages,
+);

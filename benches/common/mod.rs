@@ -3,7 +3,10 @@
 //! driver for the batched kernels and the copy floor measured beside every kernel.
 #![allow(dead_code)]
 
-use criterion::measurement::WallTime;
+#[macro_use]
+pub mod cpu_time;
+
+use criterion::measurement::Measurement;
 use criterion::{BenchmarkGroup, BenchmarkId, Criterion, Throughput};
 use quatlanes::reference;
 use quatlanes::{Backend, Error, Kernels, Mode};
@@ -17,8 +20,9 @@ pub const SIZES: [usize; 4] = [64, 1024, 4096, 65536];
 /// Short default timings set on the `Criterion` itself, so that `--warm-up-time`,
 /// `--measurement-time` and `--sample-size` on the command line still override them (a
 /// group's own settings would win over the command line).
-pub fn config() -> Criterion {
+pub fn config<M: Measurement>(m: M) -> Criterion<M> {
     Criterion::default()
+        .with_measurement(m)
         .warm_up_time(Duration::from_millis(300))
         .measurement_time(Duration::from_millis(1200))
         .sample_size(20)
@@ -27,7 +31,7 @@ pub fn config() -> Criterion {
 /// A group with short, fixed timings so that the whole suite runs in minutes. These fixed
 /// timings take precedence over the command line's; [`kernel_group`] leaves them to
 /// [`config`] instead.
-pub fn group<'a>(c: &'a mut Criterion, name: &str) -> BenchmarkGroup<'a, WallTime> {
+pub fn group<'a, M: Measurement>(c: &'a mut Criterion<M>, name: &str) -> BenchmarkGroup<'a, M> {
     let mut g = c.benchmark_group(name);
     g.warm_up_time(Duration::from_millis(300));
     g.measurement_time(Duration::from_millis(1200));
@@ -52,8 +56,8 @@ pub fn variants_with_fast() -> Vec<(String, Kernels)> {
 }
 
 /// Runs `f` for every variant at batch size `n`, reporting elements per second.
-pub fn bench_variants(
-    g: &mut BenchmarkGroup<'_, WallTime>,
+pub fn bench_variants<M: Measurement>(
+    g: &mut BenchmarkGroup<'_, M>,
     n: usize,
     variants: &[(String, Kernels)],
     mut f: impl FnMut(Kernels),
@@ -67,8 +71,8 @@ pub fn bench_variants(
 /// A plain copy of `bytes_per_element · n` bytes: the memory floor a kernel with that much
 /// traffic cannot beat (`read` bytes per element read, `written` written, like a kernel's
 /// inputs and outputs).
-pub fn bench_copy_floor(
-    g: &mut BenchmarkGroup<'_, WallTime>,
+pub fn bench_copy_floor<M: Measurement>(
+    g: &mut BenchmarkGroup<'_, M>,
     n: usize,
     read: usize,
     written: usize,
@@ -112,8 +116,8 @@ pub enum Modes {
 /// One kernel's benchmark group at one batch size: the crate's variants on SoA buffers and
 /// plain loops over AoS values (the reference path, glam, ultraviolet's wide types), all on
 /// the same random rows.
-pub struct AtSize<'a, 'c> {
-    g: &'a mut BenchmarkGroup<'c, WallTime>,
+pub struct AtSize<'a, 'c, M: Measurement> {
+    g: &'a mut BenchmarkGroup<'c, M>,
     /// The batch size.
     pub n: usize,
     /// The generator for this group's inputs (fresh, distinct rows at every size).
@@ -121,7 +125,7 @@ pub struct AtSize<'a, 'c> {
     vars: &'a [(String, Kernels)],
 }
 
-impl AtSize<'_, '_> {
+impl<M: Measurement> AtSize<'_, '_, M> {
     /// Every backend forced and the dispatched handle (and its fast mode where the group
     /// asks for it), each running `f`.
     pub fn kernels(&mut self, f: impl FnMut(Kernels)) {
@@ -165,12 +169,12 @@ impl AtSize<'_, '_> {
 /// The group `name`: for every size in [`SIZES`], `body` (which builds fresh random inputs
 /// and registers the variants), then a copy of `read + written` bytes per element, the
 /// kernel's own traffic. Throughput is in elements per second.
-pub fn kernel_group(
-    c: &mut Criterion,
+pub fn kernel_group<M: Measurement>(
+    c: &mut Criterion<M>,
     name: &str,
     modes: Modes,
     (read, written): (usize, usize),
-    mut body: impl FnMut(&mut AtSize<'_, '_>),
+    mut body: impl FnMut(&mut AtSize<'_, '_, M>),
 ) {
     let mut g = c.benchmark_group(name);
     let vars = match modes {
@@ -194,14 +198,14 @@ pub fn kernel_group(
 /// stored as the SoA batch `I` for the crate's variants (`kernel` runs one batch into the
 /// output batch `O`) and handed to `baselines` for the AoS plain loops; `bytes` is the
 /// (read, written) traffic per element for the copy floor.
-pub fn bench_kernel<I: Input, O: Output>(
-    c: &mut Criterion,
+pub fn bench_kernel<I: Input, O: Output, M: Measurement>(
+    c: &mut Criterion<M>,
     name: &str,
     modes: Modes,
     bytes: (usize, usize),
     inputs: impl Fn(&mut Rng, usize) -> Vec<I::Row>,
     kernel: impl Fn(Kernels, I::View<'_>, O::ViewMut<'_>) -> Result<(), Error>,
-    baselines: impl Fn(&mut AtSize<'_, '_>, &[I::Row]),
+    baselines: impl Fn(&mut AtSize<'_, '_, M>, &[I::Row]),
 ) {
     kernel_group(c, name, modes, bytes, |s| {
         let rows = inputs(s.rng, s.n);
