@@ -4,6 +4,12 @@
 //! component has the same length and return [`Error::LengthMismatch`] otherwise, so a view's
 //! length is always well defined; batched operations then check that their views agree, once
 //! per call, before any work.
+//!
+//! Any slices work, at any alignment. For speed, keep the components of one batch from
+//! starting a multiple of 4 KiB apart, as the owned containers do: a kernel reads or writes
+//! the same element of every component together, and components that far apart share L1
+//! sets (TRS → 3×4 into such a batch of 1 000 elements took 2.4× its time per element at
+//! 1 024, where the components were one cache line off).
 
 // No reachable panic in the public entry points (issue 5): these lints prove it.
 #![deny(clippy::panic, clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)]
