@@ -39,8 +39,8 @@ mod owned {
     #[test]
     fn components_are_aligned_padded_and_staggered() {
         // 1 000, 2 032 and 4 080 elements are 63 lines modulo 64, where one line of stagger
-        // alone put every component at the same address modulo 4 KiB; 496 and 1 520 put
-        // every second or fourth component there.
+        // alone put every component at the same address modulo 4 KiB; at 496 and 1 520 it
+        // put every second component there, at 240 and 750 every fourth.
         let lens = [0usize, 1, 15, 16, 17, 240, 496, 750, 1000, 1008, 1024, 1520, 2032, 4080, 4096];
         macro_rules! check {
             ($($Buf:ident),+) => {$(
